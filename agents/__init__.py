@@ -1,0 +1,1 @@
+"""Training and evaluation of agents on morph_env (needs the ``rl`` extra)."""
