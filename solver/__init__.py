@@ -2,3 +2,9 @@
 
 Units: mm, N, MPa, s, K throughout (pH unitless); conversions happen at the boundary.
 """
+
+from . import scenes  # noqa: E402
+from .result import Result  # noqa: E402
+from .simulate import simulate  # noqa: E402
+
+__all__ = ["Result", "scenes", "simulate"]
