@@ -67,11 +67,10 @@ def plot(sw, em, out_dir: Path) -> None:
               title="Fig. 3a: PAA gel free swelling")
     ax[0].legend(fontsize=8)
     r = sw["J_Nv0.10"] / sw["J_Nv0.10"][0]
-    ax0b = ax[0].inset_axes([0.58, 0.08, 0.38, 0.3])
+    ax0b = ax[0].inset_axes([0.62, 0.44, 0.34, 0.22])
     ax0b.plot(sw["pH"], r, "C1")
     ax0b.set_title("J / J(pH 2), Nv 0.10", fontsize=7)
     ax0b.tick_params(labelsize=6)
-    fig.savefig(out_dir / "fig3a_swelling.png", dpi=120, bbox_inches="tight") if em is None else None
     if em is not None:
         for name in ("pla", "liu", "qi"):
             ax[1].semilogy(em["T_K"], em[f"E_MPa_{name}"], label=name)

@@ -44,8 +44,10 @@ prism/frustum, so the volume error against the true circle is
 Hexahedra use the VTK / Abaqus C3D8 node order (nodes 0-3 counter-clockwise on the
 bottom face seen from +z, 4-7 above them) and have positive Jacobians.
 
-Measured generation time (this machine, 2 shared cores, ``build_block_mesh``):
-~10k elements 5 ms, ~100k elements 40 ms, ~500k elements 0.2 s.
+Measured generation time (this machine, 2 shared cores, 3x20 bending block, best of
+3): 11.7k hexes 3 ms (s = 4 mm), 94k hexes 12 ms (1.8 mm), 459k hexes 75 ms (1.0 mm,
+up to 0.25 s under load). ``element_volumes``/``corner_jacobians`` on 459k hexes take
+~1 s / ~0.7 s; ``write_vtu`` ~1.2 s.
 """
 from __future__ import annotations
 

@@ -18,8 +18,8 @@ EPS_PROGRAM_MAX = 0.2    # the law is small-strain; beyond this it is not the mo
 
 def _check_T(T_K):
     if np.ndim(T_K) == 0:
-        return np.float64(check_scalar("T_K", T_K, 0.0, math.inf, lo_open=True))
-    return check_array("T_K", T_K, 0.0, math.inf, lo_open=True)
+        return np.float64(check_scalar("T_K", T_K, 0.0, math.inf, lo_open=True, hi_open=True))
+    return check_array("T_K", T_K, 0.0, math.inf, lo_open=True, hi_open=True)
 
 
 def _prony(p: SMPParams):
