@@ -25,29 +25,46 @@ Geometry reading (fixed by the architect)
 
 Mesh
 ----
-Each cell cross-section is an O-grid ("butterfly"): an inner ``m x m`` square block in
-the gel core (half-side ``ALPHA_INNER * r_gel``, ``m = n_circ/4``), an O-ring of
-``n_gel_radial`` gel elements from the square to the gel circle, and an O-ring of
-``n_wall_radial`` SMP elements from the gel circle to the outer circle/square. The
-gel/wall interface is one shared node set (tied). The gel circle is a regular polygon
-of ``n_circ`` vertices; the outer square has ``m`` equal divisions per side, so the
-x-faces of neighbouring columns coincide node for node. The section is extruded along z
-with ``nz_per_layer`` elements per layer, the gel radius (and axis offset) varying
-linearly in z inside a layer. Nodes are generated on shared index grids (one z-stack
-of section nodes per column; column ``c`` reuses column ``c-1``'s x-face nodes), so no
-coordinate merging is needed and no duplicates arise.
+Each cell cross-section is an O-grid ("butterfly"): an inner ``m x m`` block in the gel
+core (``m = n_circ/4``; for a centred core the square of half-side
+``ALPHA_INNER * r_gel``), an O-ring of ``n_gel_radial`` gel elements from that block to
+the gel circle, and an O-ring of ``n_wall_radial`` SMP elements from the gel circle to
+the outer circle/square. The gel/wall interface is one shared node set (tied).
 
-Element volumes are exact for the polygonal geometry: the gel is an ``n_circ``-gon
-prism/frustum, so the volume error against the true circle is
+The ``n_circ`` outer-boundary nodes lie on equiangular rays from the unit centre (on
+the square: ``y = (D/2) tan(phi)`` along each side, the same on every cell, so the
+x-faces of neighbouring columns coincide node for node; elements along a frame side are
+up to 2x longer near its corners). Centred core: the gel circle is a regular
+``n_circ``-gon and all gel and wall lines are radial. Eccentric core (axis at ``c``):
+
+* ring (``outer="circle"``): the gel part is the centred butterfly translated by ``c``
+  (regular polygon) and the wall lines join it to the fixed outer nodes (nested
+  circles, valid for any eccentricity that leaves a wall);
+* frame (``outer="square"``): all section lines are the rays from ``c`` through the
+  fixed outer nodes (the gel polygon is then irregular; the wall cannot fold whatever
+  the eccentricity); the inner block is the transfinite interpolation of the
+  quadrilateral whose corners lie on the rays of outer nodes ``0, m, 2m, 3m``.
+
+Every section is checked; a core so eccentric that the structured grid would invert
+(only very small cores pushed into a corner, e.g. d = 2 mm at 0.9 of the free travel
+diagonally) raises ``ValueError`` naming the cell's ``offset_mm``.
+
+The section is extruded along z with ``nz_per_layer`` elements per layer, the gel
+radius (and axis offset) varying linearly in z inside a layer. Nodes are generated on
+shared index grids (one z-stack of section nodes per column; column ``c`` reuses column
+``c-1``'s x-face nodes), so no coordinate merging is needed and no duplicates arise.
+
+Element volumes are exact for the polygonal geometry: a centred or ring gel core is an
+``n_circ``-gon prism/frustum, so its volume error against the true circle is
 ``1 - sin(2 pi/N) N/(2 pi) ~ (2 pi/N)^2/6`` (second order in ``1/n_circ``).
 
 Hexahedra use the VTK / Abaqus C3D8 node order (nodes 0-3 counter-clockwise on the
 bottom face seen from +z, 4-7 above them) and have positive Jacobians.
 
 Measured generation time (this machine, 2 shared cores, 3x20 bending block, best of
-3): 11.7k hexes 3 ms (s = 4 mm), 94k hexes 12 ms (1.8 mm), 459k hexes 75 ms (1.0 mm,
-up to 0.25 s under load). ``element_volumes``/``corner_jacobians`` on 459k hexes take
-~1 s / ~0.7 s; ``write_vtu`` ~1.2 s.
+3): 11.7k hexes 4 ms (s = 4 mm), 94k hexes 20 ms (1.8 mm), 459k hexes 0.12 s (1.0 mm;
+up to 0.34 s under load). ``element_volumes``/``corner_jacobians`` on 459k hexes take
+~0.9 s / ~0.65 s; ``write_vtu`` ~1.2 s.
 """
 from __future__ import annotations
 
@@ -232,35 +249,31 @@ def hex_volumes(nodes: np.ndarray, hexes: np.ndarray) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------- section topology
-def _square_unit(N: int) -> np.ndarray:
-    """(N, 2) points on the unit square perimeter (half-side 1), m = N/4 equal divisions
-    per side, counter-clockwise from the corner (-1, -1)."""
-    m = N // 4
-    k = np.arange(N)
-    s, t = k // m, (k % m) / m
-    p = np.empty((N, 2))
-    lin = -1.0 + 2.0 * t
-    p[s == 0] = np.column_stack([lin[s == 0], -np.ones((s == 0).sum())])
-    p[s == 1] = np.column_stack([np.ones((s == 1).sum()), lin[s == 1]])
-    p[s == 2] = np.column_stack([-lin[s == 2], np.ones((s == 2).sum())])
-    p[s == 3] = np.column_stack([-np.ones((s == 3).sum()), -lin[s == 3]])
-    return p
-
-
 def _circle_unit(N: int) -> np.ndarray:
     """(N, 2) unit-circle directions, node 0 at -135 deg (aligned with square corners)."""
     th = -0.75 * np.pi + 2.0 * np.pi * np.arange(N) / N
     return np.column_stack([np.cos(th), np.sin(th)])
 
 
+def _outer_points(N: int, outer: str, D: float) -> np.ndarray:
+    """(N, 2) outer-boundary nodes relative to the unit centre: equiangular on the circle
+    of diameter D, or the equiangular rays' hits on the square of side D (so a centred
+    core gives a regular gel polygon and straight radial lines)."""
+    u = _circle_unit(N)
+    if outer == "circle":
+        return 0.5 * D * u
+    return 0.5 * D * u / np.abs(u).max(axis=1, keepdims=True)
+
+
 @dataclass(frozen=True)
 class _Section:
-    """Cross-section topology and the affine coefficients of its node positions:
-    ``p = unit_centre + A + r * B + W * gel_offset``."""
+    """Cross-section topology: inner grid ids ``i + (m+1) j``, then ring levels
+    ``1..L`` with ids ``n_in + (lev-1) N + k``."""
 
-    A: np.ndarray       # (n2, 2)
-    B: np.ndarray       # (n2, 2)
-    W: np.ndarray       # (n2,)
+    N: int
+    n_gr: int
+    n_wr: int
+    n2: int
     quads: np.ndarray   # (nq, 4) counter-clockwise
     quad_region: np.ndarray  # (nq,) int8
     rings: np.ndarray   # (L+1, N) node ids of ring levels (0 = inner square perimeter)
@@ -269,43 +282,18 @@ class _Section:
     right_face: np.ndarray   # outer-ring ids on x = +D/2 matching left_face of next cell
 
 
-def _section(N: int, n_gr: int, n_wr: int, outer: str, D: float) -> _Section:
+def _section(N: int, n_gr: int, n_wr: int) -> _Section:
     m = N // 4
     L = n_gr + n_wr
     n_in = (m + 1) ** 2
-    n2 = n_in + L * N
-    sq = _square_unit(N)
-    cu = _circle_unit(N)
-    outer_rel = 0.5 * D * (sq if outer == "square" else cu)
-
-    A = np.zeros((n2, 2))
-    B = np.zeros((n2, 2))
-    W = np.ones(n2)
-    # inner grid, id = i + (m+1) j
-    u = -1.0 + 2.0 * np.arange(m + 1) / m
-    gi, gj = np.meshgrid(u, u, indexing="xy")     # gi[j, i] = u[i]
-    B[:n_in, 0] = ALPHA_INNER * gi.ravel()
-    B[:n_in, 1] = ALPHA_INNER * gj.ravel()
-
-    rings = np.empty((L + 1, N), dtype=np.int64)
     k = np.arange(N)
     side, t = k // m, k % m
     i0 = np.select([side == 0, side == 1, side == 2, side == 3], [t, m, m - t, 0])
     j0 = np.select([side == 0, side == 1, side == 2, side == 3], [0, t, m, m - t])
+    rings = np.empty((L + 1, N), dtype=np.int64)
     rings[0] = i0 + (m + 1) * j0
-    for lev in range(1, L + 1):
-        ids = n_in + (lev - 1) * N + k
-        rings[lev] = ids
-        if lev <= n_gr:
-            s = lev / n_gr
-            B[ids] = (1.0 - s) * ALPHA_INNER * sq + s * cu
-        else:
-            s = (lev - n_gr) / n_wr
-            A[ids] = s * outer_rel
-            B[ids] = (1.0 - s) * cu
-            W[ids] = 1.0 - s
+    rings[1:] = n_in + np.arange(L)[:, None] * N + k[None, :]
 
-    # quads
     ii, jj = np.meshgrid(np.arange(m), np.arange(m), indexing="xy")
     ii, jj = ii.ravel(), jj.ravel()
     q_in = np.column_stack([ii + (m + 1) * jj, ii + 1 + (m + 1) * jj,
@@ -320,10 +308,115 @@ def _section(N: int, n_gr: int, n_wr: int, outer: str, D: float) -> _Section:
     j = np.arange(m + 1)
     left_face = rings[L, (3 * m + j) % N]
     right_face = rings[L, 2 * m - j]
-    return _Section(A, B, W, quads, quad_region, rings, gel_nodes, left_face, right_face)
+    return _Section(N, n_gr, n_wr, n_in + L * N, quads, quad_region, rings, gel_nodes,
+                    left_face, right_face)
+
+
+def _gel_directions(outer_pts: np.ndarray, c: np.ndarray, ray: bool) -> np.ndarray:
+    """(Z, N, 2) unit directions of the section's lines from the gel centre ``c`` (Z, 2).
+
+    ``ray=True`` (square frame): the rays from ``c`` to the fixed outer-boundary nodes,
+    so every wall line lies on a ray from the gel axis and cannot cross its neighbours.
+    ``ray=False`` (ring): equiangular directions, the gel part is the centred butterfly
+    translated by ``c`` (regular gel polygon) and the wall levels are nested circles,
+    valid for any eccentricity that leaves a wall."""
+    N = outer_pts.shape[0]
+    if not ray:
+        return np.broadcast_to(_circle_unit(N)[None], (c.shape[0], N, 2))
+    d = outer_pts[None] - c[:, None, :]
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _section_xy(sec: _Section, r: np.ndarray, c: np.ndarray,
+                outer_pts: np.ndarray, ray: bool) -> np.ndarray:
+    """(Z, n2, 2) section node positions relative to the unit centre for gel radius
+    ``r`` (Z,) and gel-axis offset ``c`` (Z, 2) at Z levels.
+
+    Every gel node lies on the line from ``c`` in the direction of
+    :func:`_gel_directions`: gel circle at radius ``r``, inner quadrilateral Q
+    (vertices at radius ``sqrt(2) ALPHA_INNER r`` on the lines ``k = 0, m, 2m, 3m``),
+    the gel ring levels evenly between Q and the circle; the wall levels are evenly
+    spaced on the straight segments from the gel circle to the outer nodes. The inner
+    block is the transfinite interpolation of Q's edges. Centred core (and any ring
+    core): Q is the square of half-side ``ALPHA_INNER r`` and the gel lines are
+    radial."""
+    Z, N = r.shape[0], sec.N
+    m = N // 4
+    u = _gel_directions(outer_pts, c, ray)                             # (Z, N, 2)
+    cz = c[:, None, :]
+    circ = cz + r[:, None, None] * u
+    # inner quadrilateral and the rays' hits on its edges
+    V = cz + (math.sqrt(2.0) * ALPHA_INNER * r)[:, None, None] * u[:, ::m]   # (Z, 4, 2)
+    q = np.arange(N) // m
+    Vq = V[:, q]
+    E = V[:, (q + 1) % 4] - Vq
+    lam = -_cross(u, Vq - cz) / _cross(u, E)
+    inner = Vq + lam[..., None] * E                                    # (Z, N, 2)
+
+    out = np.empty((Z, sec.n2, 2))
+    n_in = (m + 1) ** 2
+    # transfinite interpolation of the inner block from its four edges
+    i = np.arange(m + 1)
+    Bt = inner[:, i % N]                        # bottom, i = 0..m  (k = i)
+    Rt = inner[:, (m + i) % N]                  # right,  j = 0..m  (k = m + j)
+    Tp = inner[:, (3 * m - i) % N]              # top,    i = 0..m  (k = 3m - i)
+    Lf = inner[:, (4 * m - i) % N]              # left,   j = 0..m  (k = 4m - j)
+    xi = (i / m)[None, None, :, None]           # varies with i (last grid axis)
+    eta = (i / m)[None, :, None, None]          # varies with j
+    V00, V10, V11, V01 = (V[:, k][:, None, None, :] for k in range(4))
+    G = ((1 - eta) * Bt[:, None, :, :] + eta * Tp[:, None, :, :]
+         + (1 - xi) * Lf[:, :, None, :] + xi * Rt[:, :, None, :]
+         - ((1 - xi) * (1 - eta) * V00 + xi * (1 - eta) * V10 + xi * eta * V11
+            + (1 - xi) * eta * V01))                                   # (Z, j, i, 2)
+    out[:, :n_in] = G.reshape(Z, n_in, 2)
+    s_g = (np.arange(1, sec.n_gr + 1) / sec.n_gr)[None, :, None, None]
+    s_w = (np.arange(1, sec.n_wr + 1) / sec.n_wr)[None, :, None, None]
+    rings = out[:, n_in:].reshape(Z, sec.n_gr + sec.n_wr, N, 2)
+    rings[:, :sec.n_gr] = (1.0 - s_g) * inner[:, None] + s_g * circ[:, None]
+    rings[:, sec.n_gr:] = (1.0 - s_w) * circ[:, None] + s_w * outer_pts[None, None]
+    return out
+
+
+def _min_corner_cross(xy: np.ndarray, quads: np.ndarray) -> np.ndarray:
+    """(Z,) smallest 2D corner cross product of the section quads at each level; the
+    hexes' corner Jacobians are these times the (positive) element height / 8."""
+    out = np.empty(xy.shape[0])
+    step = max(1, 2_000_000 // max(1, quads.size))     # bound the temporaries
+    for z0 in range(0, xy.shape[0], step):
+        P = xy[z0:z0 + step, quads]                    # (z, nq, 4, 2)
+        a = np.roll(P, -1, axis=2) - P
+        b = np.roll(P, 1, axis=2) - P
+        out[z0:z0 + step] = _cross(a, b).min(axis=(1, 2))
+    return out
 
 
 # ----------------------------------------------------------------------------- input
+def _transition_profile(rb, rt, ob, ot, nz):
+    """Gel radius/offset at every z level of a column whose stacked cells disagree at
+    their shared faces: the interface takes the mean section, each cell reaches its own
+    bottom section one element layer above it and its own top one layer below its top."""
+    Lv = rb.shape[0]
+    r_if = np.empty(Lv + 1)
+    o_if = np.empty((Lv + 1, 2))
+    r_if[0], r_if[-1], o_if[0], o_if[-1] = rb[0], rt[-1], ob[0], ot[-1]
+    r_if[1:-1] = 0.5 * (rt[:-1] + rb[1:])
+    o_if[1:-1] = 0.5 * (ot[:-1] + ob[1:])
+    r = np.empty(Lv * nz + 1)
+    o = np.empty((Lv * nz + 1, 2))
+    t = (np.arange(1, nz) - 1) / (nz - 2)
+    for j in range(Lv):
+        r[j * nz] = r_if[j]
+        o[j * nz] = o_if[j]
+        r[j * nz + 1:(j + 1) * nz] = rb[j] + (rt[j] - rb[j]) * t
+        o[j * nz + 1:(j + 1) * nz] = ob[j] + (ot[j] - ob[j]) * t[:, None]
+    r[-1], o[-1] = r_if[-1], o_if[-1]
+    return r, o
+
+
 def _get(rec, key, default=None):
     if isinstance(rec, Mapping):
         return rec.get(key, default)
@@ -345,18 +438,26 @@ def _parse_cells(cells, D, outer):
     for n, c in enumerate(cells):
         col = check_int(f"cells[{n}].column", _get(c, "column"), 0)
         lay = check_int(f"cells[{n}].layer", _get(c, "layer"), 0)
-        off = _get(c, "offset_mm", (0.0, 0.0))
-        off = (0.0, 0.0) if off is None else off
-        try:
-            ex, ey = (float(v) for v in off)
-        except (TypeError, ValueError):
-            raise ValueError(f"cells[{n}].offset_mm={off!r} must be a pair (ex, ey) of "
-                             "finite numbers in mm") from None
-        ex = check_scalar(f"cells[{n}].offset_mm[0]", ex, -0.5 * D, 0.5 * D, lo_open=True,
-                          hi_open=True)
-        ey = check_scalar(f"cells[{n}].offset_mm[1]", ey, -0.5 * D, 0.5 * D, lo_open=True,
-                          hi_open=True)
-        ecc = math.hypot(ex, ey) if outer == "circle" else max(abs(ex), abs(ey))
+        off = _get(c, "offset_mm", None)
+        if off is None:
+            off = _get(c, "offset_top_mm", (0.0, 0.0))
+        off_bot = _get(c, "offset_bottom_mm", None)
+        off_bot = off if off_bot is None else off_bot
+        pair = []
+        for key, o in (("offset_mm", off), ("offset_bottom_mm", off_bot)):
+            try:
+                ex, ey = (float(v) for v in o)
+            except (TypeError, ValueError):
+                raise ValueError(f"cells[{n}].{key}={o!r} must be a pair (ex, ey) of "
+                                 "finite numbers in mm") from None
+            ex = check_scalar(f"cells[{n}].{key}[0]", ex, -0.5 * D, 0.5 * D, lo_open=True,
+                              hi_open=True)
+            ey = check_scalar(f"cells[{n}].{key}[1]", ey, -0.5 * D, 0.5 * D, lo_open=True,
+                              hi_open=True)
+            pair.append((ex, ey))
+        (ex, ey), (bx, by) = pair
+        ecc = max(math.hypot(ex, ey), math.hypot(bx, by)) if outer == "circle" else max(
+            abs(ex), abs(ey), abs(bx), abs(by))
         d_max = D - 2.0 * (MIN_WALL_MM + ecc)
         if d_max <= 0.0:
             raise ValueError(f"cells[{n}].offset_mm={(ex, ey)!r} leaves no room for a gel core "
@@ -367,7 +468,7 @@ def _parse_cells(cells, D, outer):
         dt_raw = _get(c, "d_top_mm")
         dt = db if dt_raw is None else check_scalar(f"cells[{n}].d_top_mm", dt_raw, 0.0,
                                                     d_max, lo_open=True)
-        parsed.append((col, lay, db, dt, ex, ey))
+        parsed.append((col, lay, db, dt, ex, ey, bx, by))
     Lh = max(p[0] for p in parsed) + 1
     Lv = max(p[1] for p in parsed) + 1
     grid = -np.ones((Lh, Lv), dtype=np.int64)
@@ -388,7 +489,8 @@ def build_block_mesh(cells, *, mesh_size_mm: float, outer: str = "square",
                      n_circ: int | None = None, n_gel_radial: int | None = None,
                      n_wall_radial: int | None = None, nz_per_layer: int | None = None,
                      D_mm: float | None = None, h_mm: float | None = None,
-                     max_elements: int = 20_000_000) -> HexMesh:
+                     max_elements: int = 20_000_000,
+                     interface: str = "transition") -> HexMesh:
     """Structured O-grid hex mesh of a block of unit cells.
 
     Parameters
@@ -398,12 +500,12 @@ def build_block_mesh(cells, *, mesh_size_mm: float, outer: str = "square",
         default ``d_bottom_mm``), ``offset_mm`` (optional ``(ex, ey)`` gel-axis offset,
         default ``(0, 0)``) and optionally ``D_mm`` / ``h_mm`` (must be common).
         ``HexMesh.cell_index`` refers to positions in this list.
-    mesh_size_mm : target element size; derives ``n_circ = 4*ceil(P/(4 s))`` with P
-        the mean of the largest gel perimeter and the outer perimeter,
+    mesh_size_mm : target element size s; derives ``n_circ = 4*ceil(P/(4 s))`` (at
+        least 8) with P the mean of the largest gel perimeter and the outer perimeter,
         ``n_gel_radial = round(0.43 r_gel_max / s)``, ``n_wall_radial =
-        max(ceil(t_min/s), round(t_mean/s))`` (t: wall thickness along the radial
-        lines, t_min the thinnest over all cells) and ``nz_per_layer = ceil(h/s)``,
-        each at least 1 (n_circ at least 8).
+        max(ceil(t_min/s), round(t_mean/s))`` (t: wall length along the section
+        lines, t_min the thinnest over all cells, so a 0.75 mm wall gets 2 elements at
+        s = 0.5 mm) and ``nz_per_layer = ceil(h/s)``, each at least 1.
     outer : ``"square"`` (frame cells, neighbouring columns share x-faces) or
         ``"circle"`` (rings; one column only).
     n_circ, n_gel_radial, n_wall_radial, nz_per_layer : explicit division counts that
@@ -412,7 +514,14 @@ def build_block_mesh(cells, *, mesh_size_mm: float, outer: str = "square",
     D_mm, h_mm : cell outer size and layer height (default 20 and 10 mm, or the cells'
         common value).
     max_elements : guard against accidental huge meshes.
+    interface : where the gel sections of two stacked cells differ at their shared face
+        (e.g. the sawtooth of stacked curling frustums): ``"transition"`` (default)
+        meshes the interface at the mean of the two sections and moves each cell to its
+        own bottom/top section within its first/last element layer (needs
+        ``nz_per_layer >= 3``, else falls back); ``"below"`` takes the cell below's
+        section and warns.
     """
+    interface = check_choice("interface", interface, {"transition", "below"})
     outer = check_choice("outer", outer, {"square", "circle"})
     if isinstance(cells, (Mapping, str, bytes)) or not isinstance(cells, Iterable):
         raise ValueError(f"cells={cells!r} must be a non-empty list of cell records")
@@ -432,11 +541,18 @@ def build_block_mesh(cells, *, mesh_size_mm: float, outer: str = "square",
     # per-column section at every layer interface: r_b[c, j], r_t[c, j], offsets
     rb = 0.5 * geo[grid, 0]
     rt = 0.5 * geo[grid, 1]
-    off = geo[grid][..., 2:4]            # (Lh, Lv, 2)
-    off_b = off.copy()
+    off = geo[grid][..., 2:4]            # (Lh, Lv, 2) top-face offsets
+    off_b = geo[grid][..., 4:6].copy()   # bottom-face offsets
+    mismatch = False
     if Lv > 1:
+        mismatch = bool(np.any(np.abs(rb[:, 1:] - rt[:, :-1]) > 1e-9 * D)
+                        or np.any(np.abs(off_b[:, 1:] - off[:, :-1]) > 1e-9 * D))
+    transition = mismatch and interface == "transition"
+    if transition:
+        rb_own, off_b_own = rb.copy(), off_b.copy()
+    if Lv > 1 and not transition:
         dr = rb[:, 1:] - rt[:, :-1]
-        do = np.abs(off[:, 1:] - off[:, :-1]).max(axis=-1)
+        do = np.abs(off_b[:, 1:] - off[:, :-1]).max(axis=-1)
         bad = (np.abs(dr) > 1e-9 * D) | (do > 1e-9 * D)
         if np.any(bad):
             c0, j0 = np.argwhere(bad)[0]
@@ -444,7 +560,7 @@ def build_block_mesh(cells, *, mesh_size_mm: float, outer: str = "square",
                 f"column {c0}: gel section mismatch at the interface above layer {j0} "
                 f"(d_top_mm below {2 * rt[c0, j0]!r}, d_bottom_mm above "
                 f"{2 * rb[c0, j0 + 1]!r}; offsets {tuple(off[c0, j0])} / "
-                f"{tuple(off[c0, j0 + 1])}); the interface takes the cell below's section",
+                f"{tuple(off_b[c0, j0 + 1])}); the interface takes the cell below's section",
                 UserWarning, stacklevel=2)
         rb[:, 1:] = rt[:, :-1]
         off_b[:, 1:] = off[:, :-1]
@@ -463,26 +579,28 @@ def build_block_mesh(cells, *, mesh_size_mm: float, outer: str = "square",
         n_gr = max(1, round((1.0 - 1.1478 * ALPHA_INNER) * r_max / s))
     else:
         n_gr = check_int("n_gel_radial", n_gel_radial, 1)
+    outer_pts = _outer_points(N, outer, D)
     if n_wall_radial is None:
-        cu = _circle_unit(N)
-        o_rel = 0.5 * D * (_square_unit(N) if outer == "square" else cu)
         r_all = np.concatenate([rb.ravel(), rt.ravel()])
         o_all = np.concatenate([off_b.reshape(-1, 2), off.reshape(-1, 2)])
-        t = np.linalg.norm(o_rel[None] - (o_all[:, None] + r_all[:, None, None] * cu[None]),
-                           axis=-1)
+        circ = o_all[:, None] + r_all[:, None, None] * _gel_directions(outer_pts, o_all, outer == "square")
+        t = np.linalg.norm(outer_pts[None] - circ, axis=-1)
         n_wr = max(1, math.ceil(t.min() / s - 1e-9), round(float(t.mean()) / s))
     else:
         n_wr = check_int("n_wall_radial", n_wall_radial, 1)
     nz = (max(1, math.ceil(h / s - 1e-9)) if nz_per_layer is None
           else check_int("nz_per_layer", nz_per_layer, 1))
+    if transition and nz < 3:
+        raise ValueError(f"interface='transition' needs nz_per_layer >= 3, got {nz}; refine "
+                         f"mesh_size_mm or pass interface='below'")
     m = N // 4
     n_est = Lh * Lv * nz * (m * m + N * (n_gr + n_wr))
     if n_est > max_elements:
         raise ValueError(f"mesh_size_mm={s!r} gives {n_est} elements > max_elements="
                          f"{max_elements}; use a larger mesh_size_mm or raise max_elements")
 
-    sec = _section(N, n_gr, n_wr, outer, D)
-    n2 = sec.A.shape[0]
+    sec = _section(N, n_gr, n_wr)
+    n2 = sec.n2
     nzt = Lv * nz
     tt = np.arange(nz) / nz
     z = np.arange(nzt + 1) * (h / nz)
@@ -494,12 +612,22 @@ def build_block_mesh(cells, *, mesh_size_mm: float, outer: str = "square",
         # gel radius and offset at every z level of the column
         r_lv = np.empty(nzt + 1)
         o_lv = np.empty((nzt + 1, 2))
-        r_lv[:-1] = (rb[c][:, None] + (rt[c] - rb[c])[:, None] * tt[None]).ravel()
-        o_lv[:-1] = (off_b[c][:, None, :] + (off[c] - off_b[c])[:, None, :]
-                     * tt[None, :, None]).reshape(-1, 2)
-        r_lv[-1], o_lv[-1] = rt[c, -1], off[c, -1]
-        xy = (sec.A[None] + r_lv[:, None, None] * sec.B[None]
-              + sec.W[None, :, None] * o_lv[:, None, :])
+        if transition:
+            r_lv[:], o_lv[:] = _transition_profile(rb_own[c], rt[c], off_b_own[c], off[c], nz)
+        else:
+            r_lv[:-1] = (rb[c][:, None] + (rt[c] - rb[c])[:, None] * tt[None]).ravel()
+            o_lv[:-1] = (off_b[c][:, None, :] + (off[c] - off_b[c])[:, None, :]
+                         * tt[None, :, None]).reshape(-1, 2)
+            r_lv[-1], o_lv[-1] = rt[c, -1], off[c, -1]
+        xy = _section_xy(sec, r_lv, o_lv, outer_pts, outer == "square")
+        bad = np.flatnonzero(_min_corner_cross(xy, sec.quads) <= 0.0)
+        if bad.size:
+            n = int(grid[c, min(int(bad[0]) // nz, Lv - 1)])
+            raise ValueError(
+                f"cells[{n}] (offset_mm=({geo[n, 2]:.6g}, {geo[n, 3]:.6g}), d_bottom_mm="
+                f"{geo[n, 0]:.6g}, d_top_mm={geo[n, 1]:.6g}) gives inverted elements at z={z[bad[0]]:.6g} mm with "
+                f"n_circ={N}, n_gel_radial={n_gr}, n_wall_radial={n_wr}; reduce the "
+                f"eccentricity offset_mm or refine (smaller mesh_size_mm / larger n_circ)")
         xy[..., 0] += c * D
         own = np.ones(n2, dtype=bool)
         if c > 0:

@@ -136,6 +136,9 @@ CASES = {
     "frustum": dict(d_bottom_mm=12.0, d_top_mm=18.0),
     "eccentric_frustum": dict(d_bottom_mm=14.0, d_top_mm=17.0, offset_mm=(1.0, 0.5)),
     "eccentric_frame": dict(d_bottom_mm=16.0, offset_mm=(1.9, -0.5), outer="square"),
+    "diagonal_eccentric_frame": dict(d_bottom_mm=16.0, offset_mm=(1.9, 1.9), outer="square"),
+    "eccentric_thin_ring": dict(d_bottom_mm=18.0, offset_mm=(0.0, -0.9), mesh_size_mm=0.8),
+    "corner_core_frame": dict(d_bottom_mm=4.0, offset_mm=(7.0, -7.0), outer="square"),
     "small_gel": dict(d_bottom_mm=2.0, outer="square"),
 }
 
@@ -288,7 +291,7 @@ def test_layer_interface_mismatch_takes_cell_below():
     cells = [dict(column=0, layer=0, d_bottom_mm=16.0, d_top_mm=16.0),
              dict(column=0, layer=1, d_bottom_mm=15.0, d_top_mm=15.0)]
     with pytest.warns(UserWarning, match="interface"):
-        m = build_block_mesh(cells, mesh_size_mm=2.5)
+        m = build_block_mesh(cells, mesh_size_mm=2.5, interface="below")
     p = m.nodes[m.gel_wall_interface]
     at = np.isclose(p[:, 2], H)
     np.testing.assert_allclose(np.hypot(p[at, 0], p[at, 1]), 8.0, atol=1e-12)
@@ -363,6 +366,28 @@ def test_bad_unit_input_names_parameter(kwargs, param):
         build_unit_mesh(**kwargs)
 
 
+def test_extreme_eccentricity_rejected_not_inverted():
+    # fits with a 0.1 mm wall, but the structured O-grid of the core would invert
+    with pytest.raises(ValueError, match="offset_mm.*inverted"):
+        build_unit_mesh(2.0, offset_mm=(8.85, 8.85), outer="square", mesh_size_mm=1.0)
+
+
+def test_eccentric_frame_lines_are_rays_from_gel_axis():
+    c = np.array([1.5, -1.0])
+    m = build_unit_mesh(16.0, offset_mm=tuple(c), outer="square", mesh_size_mm=2.0)
+    p = m.nodes[m.nodes[:, 2] == 0.0][:, :2]
+    # every outer node's ray from the gel axis carries the gel-circle and wall nodes
+    outer = p[np.isclose(np.abs(p).max(axis=1), D / 2)]
+    iface = m.nodes[m.gel_wall_interface][:, :2]
+    iface = iface[np.isclose(m.nodes[m.gel_wall_interface][:, 2], 0.0)]
+    d_out = (outer - c) / np.linalg.norm(outer - c, axis=1, keepdims=True)
+    d_if = (iface - c) / np.linalg.norm(iface - c, axis=1, keepdims=True)
+    assert len(d_out) == len(d_if) == m.n_circ
+    # each interface direction matches exactly one outer direction
+    assert np.allclose(np.sort(np.arctan2(d_out[:, 1], d_out[:, 0])),
+                       np.sort(np.arctan2(d_if[:, 1], d_if[:, 0])), atol=1e-12)
+
+
 def test_square_frame_allows_diagonal_eccentricity_circle_does_not():
     m = build_unit_mesh(4.0, offset_mm=(7.0, 7.0), outer="square", mesh_size_mm=3.0)
     assert m.corner_jacobians().min() > 0.0
@@ -387,3 +412,24 @@ def test_square_frame_allows_diagonal_eccentricity_circle_does_not():
 def test_bad_block_input_names_parameter(cells, kwargs, param):
     with pytest.raises(ValueError, match=param):
         build_block_mesh(cells, mesh_size_mm=2.0, **kwargs)
+
+
+def test_layer_interface_transition_for_stacked_asymmetric_frustums():
+    # stacked curling frustums: top of one cell (d 17, shifted +0.5 y) sits on the
+    # bottom of the next (d 16, centred): the interface takes the mean section and
+    # each cell regains its own sections one element layer in
+    cells = [dict(column=0, layer=j, d_bottom_mm=16.0, d_top_mm=17.0,
+                  offset_bottom_mm=(0.0, 0.0), offset_top_mm=(0.0, 0.5)) for j in range(3)]
+    m = build_block_mesh(cells, mesh_size_mm=1.0, nz_per_layer=5)
+    assert m.corner_jacobians().min() > 0.0
+    p = m.nodes[m.gel_wall_interface]
+    for z, r_exp, cy in ((H, 8.25, 0.25), (H + 2.0, 8.0, 0.0), (2 * H - 2.0, 8.5, 0.5)):
+        at = np.isclose(p[:, 2], z)
+        assert at.any()
+        np.testing.assert_allclose(np.hypot(p[at, 0], p[at, 1] - cy), r_exp, rtol=2e-2)
+    # the gel volume matches the sum of the cells' frustums up to the transition layers
+    v = m.element_volumes()
+    frustum = math.pi * H / 3 * (8.0 ** 2 + 8.0 * 8.5 + 8.5 ** 2)
+    assert v[m.region == GEL].sum() == pytest.approx(3 * frustum, rel=0.03)
+    with pytest.raises(ValueError, match="nz_per_layer"):
+        build_block_mesh(cells, mesh_size_mm=5.0, nz_per_layer=2)
