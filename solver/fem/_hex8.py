@@ -11,33 +11,42 @@ Element (VTK / Abaqus C3D8 node order, 2x2x2 Gauss):
                   passes the patch test). alpha is condensed per element ("hex8i",
                   the analogue of Abaqus C3D8I).
 
-Why hex8i is the default (measured in experiments/fem_locking_study.py, numbers
-below, linear elastic, E = 1000 MPa; ratio = computed / reference):
+Why hex8i is the default: measured with experiments/fem_locking_study.py (linear
+elastic, E = 1000 MPa, small load; ratio = computed / reference):
 
-  Cantilever L = 20, h = b = 1 mm (L/h = 20), tip shear load, clamped root,
-  reference = Timoshenko beam  PL^3/3EI + PL/(kGA):
-      mesh (nx x ny x nz)   nu     hex8    hex8i   skfem Hex1   skfem Hex2
-      20 x 1 x 1            0.30   0.108   0.990   0.108        0.994
-      40 x 2 x 2            0.30   0.317   0.994   0.317        0.998
-      80 x 2 x 4            0.30   0.648   0.997   0.648        1.000
-      40 x 2 x 2            0.49   0.265   0.991   0.265        0.998
-  (hex8 agrees with skfem Hex1 to < 1e-6 on each mesh, so the locking is the
-  element's, not the implementation's.)
+  Cantilever L = 20 mm, 1 x 1 mm section, clamped face, tip shear load;
+  reference = Timoshenko beam PL^3/3EI + PL/(kGA):
+      mesh (x*y*z)  cell L/h  nu     hex8   hex8i  skfem Hex1  skfem Hex2
+      5x1x1         4.0       0.30   0.136  0.971  0.136       0.974
+      10x1x1        2.0       0.30   0.369  0.987  0.369       0.988
+      20x1x1        1.0       0.30   0.646  0.994  0.646       0.993
+      40x2x2        1.0       0.30   0.875  0.994  0.875       0.995
+      80x2x4        1.0       0.30   0.957  0.995  0.957       0.996
+      20x1x1        1.0       0.49   0.455  0.958  0.455       0.961
+      40x2x2        1.0       0.49   0.663  0.974  0.663       0.979
+  (hex8 = skfem Hex1 to all printed digits, so the locking is the element's; the
+  remaining 0.5-4 % of hex8i and Hex2 is the 3D clamp / Poisson effect that the
+  beam formula ignores, hex8i tracks Hex2 within 0.5 %.)
 
-  Thin ring (pinched, quarter model), R = 9.5 mm, t = 1 mm, height 2 mm, nu = 0,
-  reference = skfem Hex2 (27-node) on the same mesh:
-      t-cells x arc-cells   hex8    hex8i   (Hex2 / thin-ring formula: 1.03)
-      1 x 24                0.095   0.993
-      2 x 48                0.30    0.998
+  Pinched thin ring, quarter model, outer radius 10 mm, height 2 mm, nu = 0;
+  reference = skfem Hex2 (27-node) on the same mesh (Hex2 / thin-ring formula
+  (1/pi - 1/4) P R^3/EI = 1.000-1.014):
+      wall t  cells (t x arc)  arc cell / t-cell   hex8   hex8i
+      1.0     1 x 12           1.24                0.559  0.990
+      1.0     1 x 24           0.62                0.837  0.998
+      1.0     2 x 48 (x2 z)    0.62                0.952  0.998
+      0.5     1 x 24           1.28                0.550  0.998
+      0.5     1 x 48           0.64                0.831  1.000
+      2.0     2 x 24 (x2 z)    0.59                0.951  0.991
 
-Plain hex8 with 1-2 cells across a 0.5-2 mm SMP wall is 3-10x too stiff in bending;
-hex8i is within 1% on rectangular cells and within 1% on the ring. F-bar would only
-remove volumetric locking (not the shear locking measured here). Quadratic hexes
-would also work but need 4-8x the unknowns for the same accuracy on these meshes.
-Caveat: enhanced-strain elements can show spurious hourglass instabilities under
-large (~40 %+) compression of near-incompressible material; the gel here is
-compressible and the SMP strains are small, and the linear solver reports negative
-pivots so a loss of stability is visible.
+Plain hex8 with one or two cells across a 0.5-2 mm SMP wall is 1.2-7x too stiff in
+bending unless its cells are much shorter than the wall is thick; hex8i is within
+1 % (3 % at cell aspect 4) on the same meshes, as good as 27-node hexes at 1/8 of
+the unknowns. F-bar would only cure volumetric locking, not this shear locking.
+Caveat: enhanced-strain elements can show spurious hourglass modes under large
+(~40 %+) compression of nearly incompressible material; the gel is compressible
+and the SMP strains are small, and the PARDISO inertia (negative pivots, reported
+per step) makes a loss of stability visible.
 
 Assembly speed: see experiments/bench_fem_core.py (about 1 us per element and
 Gauss point for hex8i with the condensation, single thread).

@@ -18,7 +18,9 @@ from ..materials.gel_params import PAA_PAPER, GelParams
 from .scene import Cell, Finger, RigidObject, Scene
 
 MIN_WALL_MM = 0.25
-ZONE_LAYOUTS = ("cell", "layer", "column", "single", "finger")
+ZONE_LAYOUTS = ("cell", "layer", "column", "single", "finger", "segment")
+#: zone layouts: one zone per cell, per layer, per column, one for all, per finger, or
+#: "segment": per (finger, group of Lv / n_segments consecutive layers, column)
 
 
 def _check_cell_fits(cell: Cell, D_mm: float, name: str) -> None:
@@ -35,7 +37,11 @@ def _check_cell_fits(cell: Cell, D_mm: float, name: str) -> None:
                 f"(outer size {D_mm:g} mm minus a {MIN_WALL_MM} mm minimum wall)")
 
 
-def _zone(layout: str, column: int, layer: int, Lh: int, finger: int = 0, Lv: int = 1) -> int:
+def _zone(layout: str, column: int, layer: int, Lh: int, finger: int = 0, Lv: int = 1,
+          n_segments: int = 1) -> int:
+    if layout == "segment":
+        seg = layer * n_segments // Lv
+        return (finger * n_segments + seg) * Lh + column
     if layout == "cell":
         return finger * Lh * Lv + layer * Lh + column
     if layout == "layer":
@@ -73,7 +79,8 @@ def unit(d_mm: float = 17.0, *, d_top_mm: float | None = None, D_mm: float = 20.
 
 def bending_block(Lh: int = 3, Lv: int = 20, xi_t_mm: float = 0.5, *, d0_mm: float = 16.0,
                   D_mm: float = 20.0, h_mm: float = 10.0, zones: str = "layer",
-                  gel: GelParams = PAA_PAPER, smp="pla", ref_pH: float = 2.0) -> Scene:
+                  n_segments: int = 1, gel: GelParams = PAA_PAPER, smp="pla",
+                  ref_pH: float = 2.0) -> Scene:
     """Lh columns x Lv layers; gel diameter d_i = d0 + i xi_t in column i (Eq. 16)."""
     Lh, Lv = check_int("Lh", Lh, 1, 50), check_int("Lv", Lv, 1, 500)
     check_scalar("xi_t_mm", xi_t_mm, 0.0, D_mm)
@@ -83,21 +90,27 @@ def bending_block(Lh: int = 3, Lv: int = 20, xi_t_mm: float = 0.5, *, d0_mm: flo
     for j in range(Lv):
         for i in range(Lh):
             d = d0_mm + i * xi_t_mm
-            c = Cell(i, j, d, d, zone=_zone(zones, i, j, Lh, Lv=Lv))
+            c = Cell(i, j, d, d, zone=_zone(zones, i, j, Lh, Lv=Lv,
+                                            n_segments=_nseg(n_segments, Lv)))
             _check_cell_fits(c, D_mm, f"d0_mm + {i}*xi_t_mm")
             cells.append(c)
     return Scene("bending", tuple(cells), Lh, Lv, D_mm, h_mm, "square", gel, smp, ref_pH,
                  plane="xz")
 
 
-def _curl_cells(Lh, Lv, xi_t_mm, xi_d_mm, d0_mm, D_mm, zones, reverse_from=None, finger=0):
+def _nseg(n_segments, Lv):
+    return check_int("n_segments", n_segments, 1, Lv)
+
+
+def _curl_cells(Lh, Lv, xi_t_mm, xi_d_mm, d0_mm, D_mm, zones, reverse_from=None, finger=0,
+                n_segments=1):
     cells = []
     for j in range(Lv):
         sign = -1.0 if (reverse_from is not None and j >= reverse_from) else 1.0
         for i in range(Lh):
             d = d0_mm + i * xi_t_mm
             c = Cell(i, j, d, d + xi_d_mm, (0.0, 0.0), (0.0, sign * 0.5 * xi_d_mm),
-                     zone=_zone(zones, i, j, Lh, finger, Lv), finger=finger)
+                     zone=_zone(zones, i, j, Lh, finger, Lv, n_segments), finger=finger)
             _check_cell_fits(c, D_mm, f"d0_mm + {i}*xi_t_mm (+ xi_d_mm on top)")
             cells.append(c)
     return cells
@@ -105,15 +118,16 @@ def _curl_cells(Lh, Lv, xi_t_mm, xi_d_mm, d0_mm, D_mm, zones, reverse_from=None,
 
 def curling_block(Lv: int = 10, xi_d_mm: float = 0.5, *, Lh: int = 3, xi_t_mm: float = 0.5,
                   d0_mm: float = 16.0, D_mm: float = 20.0, h_mm: float = 10.0,
-                  zones: str = "layer", gel: GelParams = PAA_PAPER, smp="pla",
-                  ref_pH: float = 2.0) -> Scene:
+                  zones: str = "layer", n_segments: int = 1, gel: GelParams = PAA_PAPER,
+                  smp="pla", ref_pH: float = 2.0) -> Scene:
     """Bending block of asymmetric frustum cores (Eq. 17): bends in x (xi_t) and y (xi_d)."""
     Lh, Lv = check_int("Lh", Lh, 1, 50), check_int("Lv", Lv, 1, 500)
     check_scalar("xi_d_mm", xi_d_mm, 0.0, D_mm)
     check_scalar("xi_t_mm", xi_t_mm, 0.0, D_mm)
     check_choice("zones", zones, ZONE_LAYOUTS)
     _common(D_mm, h_mm, gel, smp, ref_pH)
-    cells = _curl_cells(Lh, Lv, xi_t_mm, xi_d_mm, d0_mm, D_mm, zones)
+    cells = _curl_cells(Lh, Lv, xi_t_mm, xi_d_mm, d0_mm, D_mm, zones,
+                        n_segments=_nseg(n_segments, Lv))
     plane = "yz" if (Lh == 1 or xi_t_mm == 0.0) else None
     return Scene("curling", tuple(cells), Lh, Lv, D_mm, h_mm, "square", gel, smp, ref_pH,
                  plane=plane)
@@ -168,7 +182,8 @@ def gripper(n_fingers: int = 3, Lv: int = 8, xi_d_mm: float = 1.0, *,
             object_shape: str = "cylinder", object_radius_mm: float = 25.0,
             base_radius_mm: float = 40.0, friction: float = 0.3, d0_mm: float = 16.0,
             D_mm: float = 20.0, h_mm: float = 10.0, zones: str = "layer",
-            gel: GelParams = PAA_PAPER, smp="pla", ref_pH: float = 2.0) -> Scene:
+            n_segments: int = 1, gel: GelParams = PAA_PAPER, smp="pla",
+            ref_pH: float = 2.0) -> Scene:
     """2-4 curling fingers hanging from a palm (z = 0, pointing -z) around an object.
 
     Each finger is one curling column; its local -y axis points at the palm's axis so
@@ -196,7 +211,8 @@ def gripper(n_fingers: int = 3, Lv: int = 8, xi_d_mm: float = 1.0, *,
         ex = np.cross(ey, ez)
         R = tuple(tuple(map(float, row)) for row in np.column_stack([ex, ey, ez]))
         fingers.append(Finger(tuple(map(float, base_radius_mm * radial)), R))
-        cells += _curl_cells(1, Lv, 0.0, xi_d_mm, d0_mm, D_mm, zones, finger=k)
+        cells += _curl_cells(1, Lv, 0.0, xi_d_mm, d0_mm, D_mm, zones, finger=k,
+                             n_segments=_nseg(n_segments, Lv))
     obj = RigidObject(object_shape, (0.0, 0.0, -0.5 * Lv * h_mm), float(object_radius_mm),
                       (0.0, 1.0, 0.0) if object_shape == "cylinder" else (0.0, 0.0, 1.0),
                       float(friction))

@@ -1,0 +1,214 @@
+"""Laterally confined gel fibres: axial stress, tangent and swelling tables (numba).
+
+A gel fibre is tied to a much stiffer SMP wall, so its lateral stretch stays at the
+reference value and only its axial stretch ``lam`` (relative to the swollen reference,
+the free-swollen state at ``ref_pH`` with stretch ``lam0`` from the dry network) varies:
+F' = diag(1, 1, lam), F = lam0 F', J = lam0^3 lam. Cauchy and nominal (first Piola of
+the reference) axial stress coincide because the current cross-section equals the
+reference one:
+
+    s(lam)      = G/J (lam0^2 lam^2 - 1) - Pi(J, pH)
+                = G (lam/lam0 - 1/(lam0^3 lam)) - Pi(J, pH)
+    ds/dlam     = G (1/lam0 + 1/(lam0^3 lam^2)) - (dPi/du) / lam,       u = ln J,
+
+with G = N k T and Pi = Pi_sol + Pi_ion from ``solver.materials._donnan`` (MPa).
+At lam = 1 and pH = ref_pH the stress is zero (free-swelling condition).
+
+Speed. The Donnan root behind Pi_ion is an iterative solve (~0.2-0.5 us). The fibres
+of one step share a handful of pH values but all have different J, so we tabulate
+the total Pi(u, pH) once per gel parameter set: cubic Hermite in u (nodal values and
+exact u-derivatives from the kernel) times cubic Lagrange in pH. Bath pH values on the
+pH grid (every 0.05, e.g. the integer pH of Table 1) are reproduced without pH
+interpolation error. Measured accuracy of the confined stress against the exact kernel:
+see ``tests/solver/rom/test_gel_fiber.py`` (relative error < 1e-7 of the stress scale).
+Outside the tabulated J range the exact kernel is called, so the law never clips.
+
+Swelling kinetics use the free-swelling volume ratio J_free(pH) of the same gel,
+tabulated as ln J_free on a fine pH grid with linear interpolation in both directions
+(``jfree_ln``, ``jfree_inv``): a first-order relaxation of J toward the bath's J_free,
+mapped back to the "effective pH" the gel is in equilibrium with.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+from ..materials._donnan import free_swelling_J, osmotic_pressure
+from ..materials.gel_params import MOLAR_TO_X
+
+# gel parameter pack (float64 array) layout
+GP_LAM0, GP_G, GP_XPLUS, GP_NV, GP_CHI, GP_F, GP_K, GP_KTV = 0, 1, 2, 3, 4, 5, 6, 7
+GP_PH0, GP_DPH, GP_U0, GP_DU, GP_JPH0, GP_JDPH = 8, 9, 10, 11, 12, 13
+GP_ILAM0, GP_ILAM03, GP_LNLAM03 = 14, 15, 16
+GP_SIZE = 17
+
+J_MIN_EXCESS = 1e-9
+
+
+@njit(cache=True)
+def build_pi_table(pH0, dpH, u0, du, xplus, Nv, chi, f, k, kT_v, P, Pu):
+    """P[i, j] = Pi(exp(u0 + j du), pH0 + i dpH) (MPa), Pu = dPi/du."""
+    for i in range(P.shape[0]):
+        xH = MOLAR_TO_X * 10.0 ** (-(pH0 + i * dpH))
+        for j in range(P.shape[1]):
+            J = math.exp(u0 + j * du)
+            p, dp = osmotic_pressure(J, xH, xplus + xH, Nv, chi, f, k)
+            P[i, j] = kT_v * p
+            Pu[i, j] = kT_v * dp * J
+
+
+@njit(cache=True)
+def build_jfree_table(pH0, dpH, xplus, Nv, chi, f, k, lnJ):
+    """lnJ[i] = ln J_free(pH0 + i dpH), made strictly increasing for inversion."""
+    for i in range(lnJ.shape[0]):
+        xH = MOLAR_TO_X * 10.0 ** (-(pH0 + i * dpH))
+        lnJ[i] = math.log(free_swelling_J(xH, xplus + xH, Nv, chi, f, k))
+    for i in range(1, lnJ.shape[0]):
+        floor = lnJ[i - 1] + 1e-13 * (1.0 + abs(lnJ[i - 1]))
+        if lnJ[i] < floor:
+            lnJ[i] = floor
+
+
+@njit(cache=True)
+def jfree_ln(pH, pH0, dpH, lnJ):
+    """ln J_free at pH (piecewise linear on the table, clamped to its ends)."""
+    n = lnJ.shape[0]
+    t = (pH - pH0) / dpH
+    if t <= 0.0:
+        return lnJ[0]
+    if t >= n - 1:
+        return lnJ[n - 1]
+    i = int(t)
+    s = t - i
+    return (1.0 - s) * lnJ[i] + s * lnJ[i + 1]
+
+
+@njit(cache=True)
+def jfree_inv(v, pH0, dpH, lnJ):
+    """pH with jfree_ln(pH) = v (inverse of the monotone piecewise-linear table)."""
+    n = lnJ.shape[0]
+    if v <= lnJ[0]:
+        return pH0
+    if v >= lnJ[n - 1]:
+        return pH0 + (n - 1) * dpH
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if lnJ[mid] <= v:
+            lo = mid
+        else:
+            hi = mid
+    s = (v - lnJ[lo]) / (lnJ[hi] - lnJ[lo])
+    return pH0 + (lo + s) * dpH
+
+
+@njit(cache=True)
+def ph_weights(pH, pH0, dpH, n_pH, w):
+    """First row i0 and cubic Lagrange weights w[0:4] of rows i0..i0+3 at pH."""
+    t = (pH - pH0) / dpH
+    i0 = int(math.floor(t)) - 1
+    if i0 < 0:
+        i0 = 0
+    if i0 > n_pH - 4:
+        i0 = n_pH - 4
+    t -= i0
+    # exact node hit (the common case for integer bath pH): no interpolation at all
+    r = round(t)
+    if abs(t - r) < 1e-12:
+        for m in range(4):
+            w[m] = 0.0
+        w[int(r)] = 1.0
+        return i0
+    w[0] = -(t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0
+    w[1] = t * (t - 2.0) * (t - 3.0) / 2.0
+    w[2] = -t * (t - 1.0) * (t - 3.0) / 2.0
+    w[3] = t * (t - 1.0) * (t - 2.0) / 6.0
+    return i0
+
+
+@njit(cache=True)
+def pi_table(u, i0, w, u0, du, P, Pu):
+    """(Pi, dPi/du, inside) from the table; inside False when u is off the table."""
+    t = (u - u0) / du
+    n_u = P.shape[1]
+    if not (t >= 0.0 and t < n_u - 1):
+        return 0.0, 0.0, False
+    j = int(t)
+    s = t - j
+    s2 = s * s
+    s3 = s2 * s
+    h00 = 2.0 * s3 - 3.0 * s2 + 1.0
+    h10 = (s3 - 2.0 * s2 + s) * du
+    h01 = -2.0 * s3 + 3.0 * s2
+    h11 = (s3 - s2) * du
+    d00 = (6.0 * s2 - 6.0 * s) / du
+    d10 = 3.0 * s2 - 4.0 * s + 1.0
+    d01 = -d00
+    d11 = 3.0 * s2 - 2.0 * s
+    val = 0.0
+    der = 0.0
+    for m in range(4):
+        wm = w[m]
+        if wm == 0.0:
+            continue
+        i = i0 + m
+        a0 = P[i, j]
+        a1 = Pu[i, j]
+        b0 = P[i, j + 1]
+        b1 = Pu[i, j + 1]
+        val += wm * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
+        der += wm * (d00 * a0 + d10 * a1 + d01 * b0 + d11 * b1)
+    return val, der, True
+
+
+@njit(cache=True)
+def gel_confined_stress(lam, gp, i0, w, xH, P, Pu, use_table):
+    """Axial nominal stress s (MPa), ds/dlam, and a bad flag (J <= 1 or lam <= 0).
+
+    ``gp`` is the gel parameter pack; (i0, w) the pH weights of the fibre's cell and
+    xH its normalised bath H+ (for the exact fallback). Bad points get the stress of
+    J clipped to 1 + 1e-9 (finite) so the caller can cut its step.
+    """
+    G = gp[GP_G]
+    il0 = gp[GP_ILAM0]
+    il03 = gp[GP_ILAM03]
+    bad = False
+    if lam <= 1e-6:
+        lam = 1e-6
+        bad = True
+    u = gp[GP_LNLAM03] + math.log(lam)          # ln J, J = lam0^3 lam
+    if not (u > J_MIN_EXCESS):
+        u = J_MIN_EXCESS
+        bad = True
+    ok = False
+    Pi = 0.0
+    Piu = 0.0
+    if use_table:
+        Pi, Piu, ok = pi_table(u, i0, w, gp[GP_U0], gp[GP_DU], P, Pu)
+    if not ok:
+        J = math.exp(u)
+        p, dp = osmotic_pressure(J, xH, gp[GP_XPLUS] + xH, gp[GP_NV], gp[GP_CHI],
+                                 gp[GP_F], gp[GP_K])
+        Pi = gp[GP_KTV] * p
+        Piu = gp[GP_KTV] * dp * J
+    il = 1.0 / lam
+    s = G * (lam * il0 - il03 * il) - Pi
+    ds = G * (il0 + il03 * il * il) - Piu * il
+    return s, ds, bad
+
+
+@njit(cache=True)
+def gel_confined_many(lam, gp, pH, P, Pu, use_table, s_out, ds_out):
+    """Vectorised ``gel_confined_stress`` for tests: one pH per point. Returns n_bad."""
+    w = np.empty(4)
+    nbad = 0
+    n_pH = P.shape[0]
+    for q in range(lam.shape[0]):
+        i0 = ph_weights(pH[q], gp[GP_PH0], gp[GP_DPH], n_pH, w)
+        xH = MOLAR_TO_X * 10.0 ** (-pH[q])
+        s, ds, bad = gel_confined_stress(lam[q], gp, i0, w, xH, P, Pu, use_table)
+        s_out[q] = s
+        ds_out[q] = ds
+        if bad:
+            nbad += 1
+    return nbad

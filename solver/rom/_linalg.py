@@ -1,0 +1,159 @@
+"""Small dense LU and a block-tridiagonal solver for rod tangents (numba, in place).
+
+A rod with a clamped node 0 has nodes 1..n-1 as unknowns, each a block of ``nd``
+DOFs (3 planar, 6 in 3D). Element e couples nodes e and e+1, so the tangent is block
+tridiagonal: diagonal blocks Kd[i], upper Ku[i] = K(i, i+1), lower Kl[i] = K(i, i-1).
+Block Thomas elimination with partial pivoting inside each block; cost O(n nd^3),
+no allocation (work arrays passed in). Returns False on a (near) singular pivot.
+"""
+import math
+
+from numba import njit
+
+
+@njit(cache=True)
+def lu_factor(A, piv, nd):
+    """In-place LU with partial pivoting of A[:nd, :nd]; False if singular."""
+    amax = 0.0
+    for i in range(nd):
+        for j in range(nd):
+            a = abs(A[i, j])
+            if a > amax:
+                amax = a
+    if not (amax > 0.0) or not math.isfinite(amax):
+        return False
+    tiny = 1e-300 + 1e-15 * amax
+    for k in range(nd):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, nd):
+            a = abs(A[i, k])
+            if a > big:
+                big = a
+                p = i
+        if not (big > tiny):
+            return False
+        piv[k] = p
+        if p != k:
+            for j in range(nd):
+                t = A[k, j]
+                A[k, j] = A[p, j]
+                A[p, j] = t
+        inv = 1.0 / A[k, k]
+        for i in range(k + 1, nd):
+            A[i, k] *= inv
+            f = A[i, k]
+            if f != 0.0:
+                for j in range(k + 1, nd):
+                    A[i, j] -= f * A[k, j]
+    return True
+
+
+@njit(cache=True)
+def lu_solve_vec(A, piv, b, nd):
+    for k in range(nd):
+        p = piv[k]
+        if p != k:
+            t = b[k]
+            b[k] = b[p]
+            b[p] = t
+    for i in range(nd):
+        s = b[i]
+        for j in range(i):
+            s -= A[i, j] * b[j]
+        b[i] = s
+    for i in range(nd - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, nd):
+            s -= A[i, j] * b[j]
+        b[i] = s / A[i, i]
+
+
+@njit(cache=True)
+def lu_solve_mat(A, piv, B, nd):
+    """Solve A X = B in place for the nd columns of B."""
+    for k in range(nd):
+        p = piv[k]
+        if p != k:
+            for c in range(nd):
+                t = B[k, c]
+                B[k, c] = B[p, c]
+                B[p, c] = t
+    for c in range(nd):
+        for i in range(nd):
+            s = B[i, c]
+            for j in range(i):
+                s -= A[i, j] * B[j, c]
+            B[i, c] = s
+        for i in range(nd - 1, -1, -1):
+            s = B[i, c]
+            for j in range(i + 1, nd):
+                s -= A[i, j] * B[j, c]
+            B[i, c] = s / A[i, i]
+
+
+@njit(cache=True)
+def block_tridiag_solve(Kd, Ku, Kl, rhs, x, n, nd, S, piv, Cp, dp):
+    """Solve for nodes 1..n-1: Kd[i] x_i + Kl[i] x_{i-1} + Ku[i] x_{i+1} = rhs[i].
+
+    Kd, Ku, Kl (n, nd, nd), rhs/x (n, nd); x[0] is set to 0. Kd is overwritten.
+    Work: S (nd, nd), piv (nd,), Cp (n, nd, nd), dp (n, nd).
+    """
+    for a in range(nd):
+        x[0, a] = 0.0
+    for i in range(1, n):
+        # S = Kd[i] - Kl[i] Cp[i-1];  d = rhs[i] - Kl[i] dp[i-1]
+        for a in range(nd):
+            for b in range(nd):
+                S[a, b] = Kd[i, a, b]
+            dp[i, a] = rhs[i, a]
+        if i > 1:
+            for a in range(nd):
+                for c in range(nd):
+                    l = Kl[i, a, c]
+                    if l != 0.0:
+                        for b in range(nd):
+                            S[a, b] -= l * Cp[i - 1, c, b]
+                        dp[i, a] -= l * dp[i - 1, c]
+        if not lu_factor(S, piv, nd):
+            return False
+        lu_solve_vec(S, piv, dp[i], nd)
+        if i < n - 1:
+            for a in range(nd):
+                for b in range(nd):
+                    Cp[i, a, b] = Ku[i, a, b]
+            lu_solve_mat(S, piv, Cp[i], nd)
+    for a in range(nd):
+        x[n - 1, a] = dp[n - 1, a]
+    for i in range(n - 2, 0, -1):
+        for a in range(nd):
+            s = dp[i, a]
+            for b in range(nd):
+                s -= Cp[i, a, b] * x[i + 1, b]
+            x[i, a] = s
+    for i in range(1, n):
+        for a in range(nd):
+            if not math.isfinite(x[i, a]):
+                return False
+    return True
+
+
+@njit(cache=True)
+def _copy1(src, dst):
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@njit(cache=True)
+def _copy2(src, dst):
+    for i in range(src.shape[0]):
+        for j in range(src.shape[1]):
+            dst[i, j] = src[i, j]
+
+
+@njit(cache=True)
+def _copy3(src, dst):
+    for i in range(src.shape[0]):
+        for j in range(src.shape[1]):
+            for k in range(src.shape[2]):
+                dst[i, j, k] = src[i, j, k]

@@ -1,0 +1,369 @@
+"""Planar geometrically exact (Reissner) rod: element, Newton solver, step (numba).
+
+Node DOFs (u, z, theta) in the rod's plane: u is the in-plane transverse axis (scene x
+for plane 'xz', y for 'yz'), theta the section rotation, positive when the tangent
+t = (sin theta, cos theta) turns from +z toward +u. Two-node elements, one midpoint
+quadrature point, theta_m = (theta_a + theta_b) / 2 (exact in 2D: rotations commute):
+    eps = r'.t - 1,  gam = r'.n,  kap = (theta_b - theta_a) / L,   n = (cos, -sin)
+with r' = (x_b - x_a) / L. Constant-curvature arcs are represented with an O(h^2)
+chord error, no shear locking (reduced integration). Tangent: material part
+L B^T C B plus the geometric part L (N d2eps + Q d2gam), exact and symmetric.
+
+Solver (``copy_step``): one implicit quasi-static step of one copy of the scene.
+Newton with backtracking line search on the scaled residual; on failure the stimulus
+increment is halved (sub-steps; up to ``max_cut`` halvings) and re-grown after
+success. Committed state is read-only until every rod of the copy has converged
+through the whole step; then the end state is copied in. ``batch_step`` loops over a
+leading batch axis of B independent copies (one allocation of work arrays per call).
+Node 0 is clamped (bottom face of layer 0); a dead tip force acts at the last node.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve
+from ._section import (SP_EINF, SP_NU, cell_gel_weights, section_planar, smp_zone_coeffs,
+                       zone_dxi, zone_temperature)
+from ._stimulus import gel_step_targets, gel_substep_pH
+from ._gel_fiber import GP_G, GP_JDPH, GP_JPH0, GP_LAM0
+
+# option pack layout (float64 array), shared with _rod3d
+OP_TOL, OP_MAXIT, OP_MAXLS, OP_MAXCUT, OP_TAUT, OP_EQUIL, OP_TABLE, OP_FREF, OP_LREF = range(9)
+OP_KPEN, OP_DPEN = 9, 10
+OP_SIZE = 11
+
+
+@njit(cache=True)
+def assemble(Q, r0, n_el, Le, Fu, Fz,
+             pt_off, pt_u, pt_ws, pt_wg, pt_cell, cell_zone,
+             E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+             gp, P, Pu, gi0, gw, gxH, use_table,
+             sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
+             res, Kd, Ku, Kl, sec, want_K, Fref, Lref):
+    """Residual (internal - external) and block tangent of rod r0 at nodes Q (n, 3).
+
+    Returns (n_bad, max scaled |res| over free DOFs, scaled 2-norm^2).
+    """
+    n = n_el + 1
+    for i in range(n):
+        for a in range(3):
+            res[i, a] = 0.0
+            if want_K:
+                for b in range(3):
+                    Kd[i, a, b] = 0.0
+                    Ku[i, a, b] = 0.0
+                    Kl[i, a, b] = 0.0
+    nbad = 0
+    iL = 1.0 / Le
+    for e in range(n_el):
+        g = r0 * n_el + e
+        du = Q[e + 1, 0] - Q[e, 0]
+        dz = Q[e + 1, 1] - Q[e, 1]
+        th = 0.5 * (Q[e, 2] + Q[e + 1, 2])
+        s = math.sin(th)
+        c = math.cos(th)
+        eps = (du * s + dz * c) * iL - 1.0
+        gam = (du * c - dz * s) * iL
+        kap = (Q[e + 1, 2] - Q[e, 2]) * iL
+        g_t[g, 0] = gam
+        nbad += section_planar(g, eps, gam, kap, pt_off, pt_u, pt_ws, pt_wg, pt_cell,
+                               cell_zone, E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+                               gp, P, Pu, gi0, gw, gxH, use_table,
+                               sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_b, hs_b, hs_t,
+                               sec)
+        N = sec[0]
+        V = sec[1]
+        M = sec[2]
+        # internal force: L (N B_eps + V B_gam + M B_kap)
+        fu = N * s + V * c
+        fz = N * c - V * s
+        ft = 0.5 * Le * (N * gam - V * (1.0 + eps))
+        res[e, 0] -= fu
+        res[e, 1] -= fz
+        res[e, 2] += ft - M
+        res[e + 1, 0] += fu
+        res[e + 1, 1] += fz
+        res[e + 1, 2] += ft + M
+        if want_K:
+            Cee = sec[3]
+            Cek = sec[4]
+            Ckk = sec[5]
+            Cgg = sec[6]
+            # B rows for DOF order (ua, za, ta, ub, zb, tb), b-node entries (x_b part)
+            # Be = (-s/L, -c/L, gam/2, s/L, c/L, gam/2)
+            # Bg = (-c/L, s/L, -(1+eps)/2, c/L, -s/L, -(1+eps)/2)
+            # Bk = (0, 0, -1/L, 0, 0, 1/L)
+            be_u = s * iL
+            be_z = c * iL
+            be_t = 0.5 * gam
+            bg_u = c * iL
+            bg_z = -s * iL
+            bg_t = -0.5 * (1.0 + eps)
+            bk_t = iL
+            # geometric coefficients (per unit of d(du), d(dz), d(theta_m))
+            gu = (N * c - V * s) * iL
+            gz = (-N * s - V * c) * iL
+            gt = -N * (1.0 + eps) - V * gam
+            # Build the 6x6 element matrix entry by entry via sign patterns:
+            # translational DOF j of node A has sign -1, of node B +1; rotation DOFs
+            # enter B through theta_m (1/2 each) for eps/gam and +-1/L for kap.
+            for A in range(2):
+                sA = -1.0 if A == 0 else 1.0
+                for Bn in range(2):
+                    sB = -1.0 if Bn == 0 else 1.0
+                    # row DOF values of B for node A
+                    for a in range(3):
+                        if a == 0:
+                            ea, ga, ka = sA * be_u, sA * bg_u, 0.0
+                        elif a == 1:
+                            ea, ga, ka = sA * be_z, sA * bg_z, 0.0
+                        else:
+                            ea, ga, ka = be_t, bg_t, sA * bk_t
+                        for b in range(3):
+                            if b == 0:
+                                eb, gb, kb = sB * be_u, sB * bg_u, 0.0
+                            elif b == 1:
+                                eb, gb, kb = sB * be_z, sB * bg_z, 0.0
+                            else:
+                                eb, gb, kb = be_t, bg_t, sB * bk_t
+                            v = (ea * (Cee * eb + Cek * kb) + ga * Cgg * gb
+                                 + ka * (Cek * eb + Ckk * kb))
+                            # geometric part
+                            if a == 2 and b == 2:
+                                v += 0.25 * gt
+                            elif a == 2:
+                                v += 0.5 * sB * (gu if b == 0 else gz)
+                            elif b == 2:
+                                v += 0.5 * sA * (gu if a == 0 else gz)
+                            v *= Le
+                            if A == 0 and Bn == 0:
+                                Kd[e, a, b] += v
+                            elif A == 1 and Bn == 1:
+                                Kd[e + 1, a, b] += v
+                            elif A == 0:
+                                Ku[e, a, b] += v
+                            else:
+                                Kl[e + 1, a, b] += v
+    res[n - 1, 0] -= Fu
+    res[n - 1, 1] -= Fz
+    rmax = 0.0
+    r2 = 0.0
+    for i in range(1, n):
+        for a in range(3):
+            v = res[i, a] / (Fref if a < 2 else Fref * Lref)
+            if not math.isfinite(v):
+                return nbad + 1, math.inf, math.inf
+            r2 += v * v
+            if abs(v) > rmax:
+                rmax = abs(v)
+    return nbad, rmax, r2
+
+
+@njit(cache=True)
+def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
+           pt_off, pt_u, pt_ws, pt_wg, pt_cell, cell_zone,
+           E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+           gp, P, Pu, gi0, gw, gxH, use_table,
+           sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
+           res, Kd, Ku, Kl, sec, dx, S, piv, Cp, dp, opts):
+    """Newton from Qb; on success Qit holds the solution and the trial states match it.
+
+    Returns (converged, iterations).
+    """
+    n = n_el + 1
+    tol = opts[OP_TOL]
+    max_it = int(opts[OP_MAXIT])
+    max_ls = int(opts[OP_MAXLS])
+    Fref = opts[OP_FREF]
+    Lref = opts[OP_LREF]
+    for i in range(n):
+        for a in range(3):
+            Qit[i, a] = Qb[i, a]
+    nbad, rmax, r2 = assemble(Qit, r0, n_el, Le, Fu, Fz, pt_off, pt_u, pt_ws, pt_wg,
+                              pt_cell, cell_zone, E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+                              gp, P, Pu, gi0, gw, gxH, use_table, sh_off, sh_cell, sh_As,
+                              sh_Ag, Gfac, Ggel, g_b, g_t, hs_b, hs_t, res, Kd, Ku, Kl, sec,
+                              True, Fref, Lref)
+    if nbad > 0:
+        return False, 0
+    for it in range(max_it):
+        if rmax <= tol:
+            return True, it
+        for i in range(n):
+            for a in range(3):
+                res[i, a] = -res[i, a]
+        if not block_tridiag_solve(Kd, Ku, Kl, res, dx, n, 3, S, piv, Cp, dp):
+            return False, it + 1
+        alpha = 1.0
+        accepted = False
+        r2_old = r2
+        rmax_old = rmax
+        for ls in range(max_ls):
+            for i in range(n):
+                for a in range(3):
+                    Qtry[i, a] = Qit[i, a] + alpha * dx[i, a]
+            nbad, rmax, r2 = assemble(Qtry, r0, n_el, Le, Fu, Fz, pt_off, pt_u, pt_ws,
+                                      pt_wg, pt_cell, cell_zone, E_inf, decay, gE, Et, e_b,
+                                      h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH, use_table,
+                                      sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_b, g_t,
+                                      hs_b, hs_t, res, Kd, Ku, Kl, sec, True, Fref, Lref)
+            if nbad == 0 and (r2 <= (1.0 - 1e-4 * alpha) * r2_old
+                              or rmax <= tol or (rmax_old < 1e3 * tol and rmax < 1e3 * tol)):
+                accepted = True
+                break
+            alpha *= 0.5
+        if not accepted:
+            return False, it + 1
+        for i in range(n):
+            for a in range(3):
+                Qit[i, a] = Qtry[i, a]
+        if rmax_old < 1e3 * tol and rmax < 1e3 * tol and rmax >= 0.5 * rmax_old:
+            return True, it + 1          # stagnated at round-off level
+    return rmax <= tol, max_it
+
+
+@njit(cache=True)
+def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F_c_all,
+               t_c,
+               pH_bath_all, T_set_all, dt, F_new_all, active,
+               n_el, Le, iu,
+               pt_off, pt_u, pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag,
+               cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
+               conv, iters, nsub):
+    """One step for every active copy b of the leading batch axis (sub-steps with
+    cut-back; a copy's committed arrays change only when its whole step converged)."""
+    B = Qc_all.shape[0]
+    n = n_el + 1
+    n_pts = e_c_all.shape[1]
+    nb = h_c_all.shape[2]
+    n_g = g_c_all.shape[1]
+    n_sh = hs_c_all.shape[1]
+    n_cells = pH_c_all.shape[1]
+    n_z = T_c_all.shape[1]
+    Qs = np.empty((n, 3))
+    Qit = np.empty((n, 3))
+    Qtry = np.empty((n, 3))
+    e_s = np.empty(n_pts)
+    e_t = np.empty(n_pts)
+    h_s = np.empty((n_pts, nb))
+    h_t = np.empty((n_pts, nb))
+    g_s = np.empty((n_g, 3))
+    g_t = np.zeros((n_g, 3))
+    hs_s = np.empty((n_sh, 3, nb))
+    hs_t = np.zeros((n_sh, 3, nb))
+    pH_end = np.empty(n_cells)
+    lnJ0 = np.empty(n_cells)
+    lnJ1 = np.empty(n_cells)
+    pH_sub = np.empty(n_cells)
+    gi0 = np.empty(n_cells, dtype=np.int64)
+    gw = np.empty((n_cells, 4))
+    gxH = np.empty(n_cells)
+    T_end = np.empty(n_z)
+    dxi = np.empty(n_z)
+    decay = np.empty((n_z, nb))
+    gE = np.empty((n_z, nb))
+    Et = np.empty(n_z)
+    res = np.empty((n, 3))
+    Kd = np.empty((n, 3, 3))
+    Ku = np.empty((n, 3, 3))
+    Kl = np.empty((n, 3, 3))
+    sec = np.empty(8)
+    dx = np.empty((n, 3))
+    S = np.empty((3, 3))
+    piv = np.empty(3, dtype=np.int64)
+    Cp = np.empty((n, 3, 3))
+    dp = np.empty((n, 3))
+    equil = opts[OP_EQUIL] != 0.0
+    use_table = opts[OP_TABLE] != 0.0
+    tau_T = opts[OP_TAUT]
+    max_cut = int(opts[OP_MAXCUT])
+    E_inf = sp[SP_EINF]
+    Gfac = 0.5 / (1.0 + sp[SP_NU])
+    Ggel = gp[GP_G] / gp[GP_LAM0]
+    n_pH = P.shape[0]
+    for b in range(B):
+        if not active[b]:
+            continue
+        Qc = Qc_all[b]
+        e_c = e_c_all[b]
+        h_c = h_c_all[b]
+        g_c = g_c_all[b]
+        hs_c = hs_c_all[b]
+        pH_c = pH_c_all[b]
+        T_c = T_c_all[b]
+        F_c = F_c_all[b]
+        pH_bath = pH_bath_all[b]
+        T_set = T_set_all[b]
+        dt_b = dt[b]
+        F_new = F_new_all[b]
+        failed = False
+        gel_step_targets(pH_c, pH_bath, cell_zone, cell_tau, dt_b, equil, gp[GP_JPH0],
+                         gp[GP_JDPH], lnJ, pH_end, lnJ0, lnJ1)
+        for z in range(n_z):
+            T_end[z] = zone_temperature(T_c[z], T_set[z], tau_T, dt_b)
+        # base state of the sub-steps
+        for i in range(n):
+            for a in range(3):
+                Qs[i, a] = Qc[0, i, a]
+        _copy1(e_c, e_s)
+        _copy2(h_c, h_s)
+        _copy2(g_c, g_s)
+        _copy3(hs_c, hs_s)
+        alpha = 0.0
+        dalpha = 1.0
+        cuts = 0
+        it_total = 0
+        nsub_b = 0
+        while alpha < 1.0:
+            a1 = alpha + dalpha
+            if a1 > 1.0 - 1e-12:
+                a1 = 1.0
+            gel_substep_pH(a1, pH_c, pH_end, lnJ0, lnJ1, gp[GP_JPH0], gp[GP_JDPH], lnJ,
+                           pH_sub)
+            cell_gel_weights(pH_sub, gp, n_pH, gi0, gw, gxH)
+            for z in range(n_z):
+                dxi[z] = zone_dxi(T_c[z], T_set[z], tau_T, alpha * dt_b, a1 * dt_b, sp)
+            smp_zone_coeffs(dxi, pE, ptau, E_inf, decay, gE, Et)
+            Fu = F_c[iu] + a1 * (F_new[iu] - F_c[iu])
+            Fz = F_c[2] + a1 * (F_new[2] - F_c[2])
+            ok, it = newton(Qs, Qit, Qtry, 0, n_el, Le, Fu, Fz,
+                            pt_off, pt_u, pt_ws, pt_wg, pt_cell, cell_zone,
+                            E_inf, decay, gE, Et, e_s, h_s, e_t, h_t,
+                            gp, P, Pu, gi0, gw, gxH, use_table,
+                            sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_s, g_t, hs_s, hs_t,
+                            res, Kd, Ku, Kl, sec, dx, S, piv, Cp, dp, opts)
+            it_total += it
+            if ok:
+                for i in range(n):
+                    for a in range(3):
+                        Qs[i, a] = Qit[i, a]
+                _copy1(e_t, e_s)
+                _copy2(h_t, h_s)
+                _copy2(g_t, g_s)
+                _copy3(hs_t, hs_s)
+                alpha = a1
+                nsub_b += 1
+                dalpha = min(2.0 * dalpha, 1.0)
+            else:
+                cuts += 1
+                if cuts > max_cut:
+                    failed = True
+                    break
+                dalpha *= 0.5
+        conv[b] = not failed
+        iters[b] = it_total
+        nsub[b] = nsub_b
+        if failed:
+            continue
+        for i in range(n):
+            for a in range(3):
+                Qc[0, i, a] = Qs[i, a]
+        _copy1(e_s, e_c)
+        _copy2(h_s, h_c)
+        _copy2(g_s, g_c)
+        _copy3(hs_s, hs_c)
+        _copy1(pH_end, pH_c)
+        _copy1(T_end, T_c)
+        _copy1(F_new, F_c)
+        t_c[b] += dt_b
