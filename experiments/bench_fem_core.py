@@ -56,7 +56,7 @@ def run(sizes, solvers_small, solvers_large, element="hex8i"):
         rhs = -(sol._fcond.copy())
         rhs[sol._fixed == 1] = 0.0
         A = None
-        gel, _ = _box(n, GelAdapter(ref_pH=2.0), element)
+        gel, _ = _box(n, GelAdapter(ref_pH=2.0), "auto")      # the gel's default: hex8
         gctx = gel._contexts(np.full(gel.n_elem, 5.0), gel.T, gel.T, 0.0, 0.0)
         t_gel = _assembly_time(gel, gctx)
         del gel
@@ -93,7 +93,8 @@ def run(sizes, solvers_small, solvers_large, element="hex8i"):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--all", action="store_true", help="also run SciPy solvers at 200k")
-    ap.add_argument("--element", default="hex8i", choices=["hex8", "hex8i"])
+    ap.add_argument("--element", default="hex8i", choices=["hex8", "hex8i"],
+                    help="element of the SVK box (the gel box uses its default, hex8)")
     ap.add_argument("--only", default=None, choices=list(SIZES))
     a = ap.parse_args(argv)
     small = ["pardiso", "pardiso-spd", "pardiso-lu", "splu", "splu-mmd", "spsolve", "pyamg"]

@@ -22,12 +22,14 @@ class MorphEnv(gym.Env):
     def __init__(self, scene, task_factory, *, control_interval_s: float,
                  pH_range=(2.0, 8.0), T_range_K=(295.0, 360.0), max_dpH_per_step=np.inf,
                  max_dT_K_per_step=np.inf, tau_gel_s=None, tau_thermal_s=0.0,
-                 stimulus_cost=0.02, obs_mode="box", max_episode_steps=50,
+                 stimulus_cost=0.02, obs_mode="box", time_horizon_steps=40,
                  render_mode=None, elements_per_unit=1):
         check_choice("obs_mode", obs_mode, ("box", "dict"))
         check_choice("render_mode", render_mode, (None, "rgb_array", "human"))
         check_scalar("control_interval_s", control_interval_s, 0.0, 1e8, lo_open=True)
-        self.max_episode_steps = check_int("max_episode_steps", max_episode_steps, 1, 10**7)
+        # the time observation counts steps against a fixed horizon; episode length
+        # itself is the TimeLimit wrapper's (max_episode_steps of gym.make)
+        self.time_horizon_steps = check_int("time_horizon_steps", time_horizon_steps, 1, 10**7)
         self.ranges = StimulusRanges(float(pH_range[0]), float(pH_range[1]),
                                      float(T_range_K[0]), float(T_range_K[1]),
                                      float(max_dpH_per_step), float(max_dT_K_per_step))
@@ -41,7 +43,7 @@ class MorphEnv(gym.Env):
         self.render_mode = render_mode
         nz = scene.n_zones
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2 * nz,), dtype=np.float32)
-        parts = self.core.observation(self.max_episode_steps)
+        parts = self.core.observation(self.time_horizon_steps)
         self._obs_sizes = {k: parts[k].shape[1] for k in OBS_ORDER}
         if obs_mode == "dict":
             self.observation_space = spaces.Dict({
@@ -50,15 +52,18 @@ class MorphEnv(gym.Env):
         else:
             n = sum(self._obs_sizes.values())
             self.observation_space = spaces.Box(-OBS_CLIP, OBS_CLIP, shape=(n,), dtype=np.float32)
-        # stimulus zone of each rod's layer segment (first cell of the layer), for drawing
-        cells = scene.cells
-        self._seg_zone = np.array([[min(cl.zone for cl in cells if cl.finger == k and cl.layer == j)
-                                    for j in range(scene.Lv)]
-                                   for k in range(max(1, len(scene.fingers)))])
+        self._limits = None
+        # (R, Lv, n_zones) averaging weights: each rod segment (layer) shows the mean
+        # stimulus of its cells' zones when drawn
+        R = max(1, len(scene.fingers))
+        self._seg_w = np.zeros((R, scene.Lv, nz))
+        for cl in scene.cells:
+            self._seg_w[cl.finger, cl.layer, cl.zone] += 1.0
+        self._seg_w /= np.maximum(self._seg_w.sum(axis=2, keepdims=True), 1.0)
 
     # ------------------------------------------------------------------ helpers
     def _obs(self):
-        parts = self.core.observation(self.max_episode_steps)
+        parts = self.core.observation(self.time_horizon_steps)
         if self.obs_mode == "dict":
             return {k: parts[k][0] for k in OBS_ORDER}
         return np.concatenate([parts[k][0] for k in OBS_ORDER])
@@ -106,10 +111,10 @@ class MorphEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
             return None
-        from .render import render_frame
+        from .render import render_frame, show_frame
         frame = render_frame(**self.render_args())
         if self.render_mode == "human":
-            _show(frame)
+            show_frame(frame)
             return None
         return frame
 
@@ -117,28 +122,20 @@ class MorphEnv(gym.Env):
         c, r, m = self.core, self.ranges, self.core.model
         cl = np.stack([m.centerline_mm(rod)[0] for rod in range(m.n_rods)])
         pH_n = (c.pH[0] - r.pH_min) / (r.pH_max - r.pH_min)
+        if self._limits is None:
+            from .render import fixed_limits
+            sc = self.scene
+            reach = sc.length_mm + (max(np.linalg.norm(f.base_mm) for f in sc.fingers)
+                                    if sc.fingers else 0.0)
+            base = (0.0, 0.0, 0.0) if sc.fingers else (0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, 0.0)
+            self._limits = fixed_limits(reach, base_mm=base, width_mm=sc.D_mm * sc.Lh)
         out = dict(centerlines=cl, width_mm=self.scene.D_mm * self.scene.Lh,
-                   zone_values=np.clip(pH_n[self._seg_zone], 0.0, 1.0),
-                   temperatures_K=c.T[0][self._seg_zone],
+                   limits_mm=self._limits,
+                   zone_values=np.clip(self._seg_w @ pH_n, 0.0, 1.0),
+                   temperatures_K=self._seg_w @ c.T[0],
                    title=self.spec.id if self.spec is not None else type(self).__name__)
         out.update(self.render_target())
         return out
 
     def render_target(self) -> dict:
         return {}
-
-
-_FIG = None
-
-
-def _show(frame):
-    global _FIG
-    try:
-        import matplotlib.pyplot as plt
-    except ImportError:   # pragma: no cover
-        return
-    if _FIG is None:
-        _FIG = plt.figure()
-    _FIG.clf()
-    _FIG.figimage(frame)
-    plt.pause(0.001)

@@ -50,7 +50,7 @@ class BendEnv(MorphEnv):
     | temperature | n_zones | zone temperature mapped to [-1, 1] |
     | smp_log_modulus | n_zones | log10(E_SMP / MPa) - 2: the stiffness state |
     | target | 1 | target angle / max reachable angle |
-    | time | 1 | step / max_episode_steps mapped to [-1, 1] |
+    | time | 1 | step / time_horizon_steps (40) mapped to [-1, 1] |
 
     ## Rewards
     ``reward_tracking`` = -|phi - phi*| / phi_max; ``reward_stimulus`` = -0.02 x mean
@@ -72,7 +72,8 @@ class BendEnv(MorphEnv):
     control_interval_s=14400, pH_range=(2, 8), T_range_K=(295, 360),
     max_dpH_per_step=inf, max_dT_K_per_step=inf, tau_gel_s=None (R^2/D),
     tau_thermal_s=0, stimulus_cost=0.02, obs_mode="box" | "dict", render_mode=None |
-    "rgb_array" | "human", max_episode_steps=40``.
+    "rgb_array" | "human", time_horizon_steps=40`` (normaliser of the time
+    observation; the episode length is the TimeLimit's ``max_episode_steps``, 40).
 
     Default material preset ``"actuator"`` (validation gel Nv 0.10 + liu SMP, see
     ``morph_env.presets``): about +-80 deg with one column actuated. The paper set
@@ -85,12 +86,11 @@ class BendEnv(MorphEnv):
 
     def __init__(self, *, Lh: int = 2, Lv: int = 20, xi_t_mm: float = 0.5, n_segments: int = 2,
                  material: str = "actuator", control_interval_s: float = CONTROL_INTERVAL_S,
-                 max_episode_steps: int = 40, **kwargs):
+                 **kwargs):
         check_choice("material", material, tuple(MATERIALS))
         scene = scenes.bending_block(Lh, Lv, xi_t_mm, zones="segment", n_segments=n_segments,
                                      **MATERIALS[material])
-        super().__init__(scene, partial(_bend_task, Lh=Lh), control_interval_s=control_interval_s,
-                         max_episode_steps=max_episode_steps, **kwargs)
+        super().__init__(scene, partial(_bend_task, Lh=Lh), control_interval_s=control_interval_s, **kwargs)
 
     def task_info(self):
         return {"bending_angle_deg": float(self.task.angle(self.core)[0])}

@@ -52,7 +52,7 @@ class CurlEnv(MorphEnv):
     with one zone per segment), ``n_targets=64, material="actuator" | "paper"``, and
     the common ``control_interval_s`` (4 h), ``pH_range``, ``T_range_K``, rate
     limits, ``tau_gel_s``, ``tau_thermal_s``, ``stimulus_cost``, ``obs_mode``,
-    ``render_mode``, ``max_episode_steps``.
+    ``render_mode``, ``time_horizon_steps``.
 
     ## Version History
     * v0: initial version.
@@ -61,7 +61,7 @@ class CurlEnv(MorphEnv):
     def __init__(self, *, Lv: int = 10, xi_d_mm: float = 1.0, Lh: int = 2, xi_t_mm: float = 0.5,
                  n_segments: int = 2, target_kind: str = "pose", n_targets: int = 64,
                  material: str = "actuator", control_interval_s: float = CONTROL_INTERVAL_S,
-                 max_episode_steps: int = 40, **kwargs):
+                 **kwargs):
         check_choice("material", material, tuple(MATERIALS))
         check_choice("target_kind", target_kind, ("pose", "ring", "s_shape"))
         mat = MATERIALS[material]
@@ -74,8 +74,7 @@ class CurlEnv(MorphEnv):
             scene = scenes.s_shape(max(Lv, 2), xi_d_mm, zones="segment",
                                    n_segments=n_segments, **mat)
         super().__init__(scene, lambda s, r: CurlTask(s, r, n_targets=n_targets),
-                         control_interval_s=control_interval_s,
-                         max_episode_steps=max_episode_steps, **kwargs)
+                         control_interval_s=control_interval_s, **kwargs)
 
     def task_info(self):
         d, c = self.task.errors(self.core)

@@ -59,16 +59,14 @@ class GraspEnv(MorphEnv):
                  object_shape: str = "cylinder", object_radius_mm: float = 25.0,
                  base_radius_mm: float = 40.0, friction: float = 0.3,
                  pull_force_N: float = 0.5, n_segments: int = 1, material: str = "actuator",
-                 control_interval_s: float = CONTROL_INTERVAL_S, max_episode_steps: int = 40,
-                 **kwargs):
+                 control_interval_s: float = CONTROL_INTERVAL_S, **kwargs):
         check_choice("material", material, tuple(MATERIALS))
         scene = scenes.gripper(n_fingers, Lv, xi_d_mm, object_shape=object_shape,
                                object_radius_mm=object_radius_mm,
                                base_radius_mm=base_radius_mm, friction=friction,
                                zones="segment", n_segments=n_segments, **MATERIALS[material])
         super().__init__(scene, lambda s, r: GraspTask(s, r, pull_force_N=pull_force_N),
-                         control_interval_s=control_interval_s,
-                         max_episode_steps=max_episode_steps, **kwargs)
+                         control_interval_s=control_interval_s, **kwargs)
 
     def task_info(self):
         fc = self.core.model.contact_force_N()[0]

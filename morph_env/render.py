@@ -13,9 +13,13 @@ three orthographic views side by side and returns an (H, W, 3) uint8 RGB array:
 
 Matplotlib (the ``plot`` extra) is imported lazily, on the first frame. The figure,
 canvas, axes and colourbars are built once per (size, views, colourbars shown) and
-re-used: a frame only removes the previous frame's artists, adds new ones and redraws
-the Agg canvas. Nothing touches pyplot's global state except ``show_frame`` (the
-``"human"`` render mode), which opens one interactive window if a GUI backend exists.
+re-used (a small LRU cache). The static part (axes, ticks, labels, colourbars) is drawn
+once per set of limits and saved; a frame restores it and draws only its own artists
+onto the Agg buffer (blitting): about 5-18 ms per 480 x 480 frame on the 2-core dev
+machine, ~90 ms when the limits change. Default limits are rounded up to 1-1.25-1.5-2-
+2.5-3-4-5-6-8 steps so they rarely change. Nothing touches pyplot's global state except
+``show_frame`` (the ``"human"`` render mode), which opens one interactive window if a
+GUI backend exists. Not re-entrant across threads beyond a module lock.
 
 Views: ``"xz"`` has x to the right and z up (seen along +y), ``"yz"`` has y to the
 right and z up (seen along -x), ``"xy"`` has x to the right and y up (seen along -z).
@@ -81,7 +85,7 @@ def _segment_field(name, value, zone_of_node, R, n):
     if value is None:
         return None
     v = _finite_array(name, value)
-    if zone_of_node is not None and v.ndim == 1 and v.shape != (n - 1,):
+    if zone_of_node is not None and v.ndim == 1:
         zi = zone_of_node
         out = np.full((R, n - 1), np.nan)
         ok = zi >= 0
@@ -93,8 +97,8 @@ def _segment_field(name, value, zone_of_node, R, n):
     try:
         return np.broadcast_to(v, (R, n - 1)).astype(float)
     except ValueError:
-        raise ValueError(f"{name} must have shape (R, n-1) = ({R}, {n - 1}) (one value per "
-                         f"segment), (n-1,), or (n_zones,) together with zone_of_node; got "
+        raise ValueError(f"{name} must have shape (R, n-1) = ({R}, {n - 1}) or (n-1,) (one "
+                         f"value per segment), or (n_zones,) together with zone_of_node; got "
                          f"shape {v.shape}") from None
 
 
@@ -192,8 +196,18 @@ def _default_limits(c, width, targets, obj):
     ext = np.abs(np.concatenate(pts) - base).max() + 0.5 * width
     if obj is not None:
         ext = max(ext, np.abs(obj["center"] - base).max() + obj["radius"])
-    ext = max(1.08 * ext, 1e-3)
-    return np.stack([base - ext, base + ext], axis=1)
+    return np.stack([base - _nice(1.05 * ext), base + _nice(1.05 * ext)], axis=1)
+
+
+def _nice(x):
+    """Smallest of 1, 1.25, 1.5, 2, 2.5, 3, 4, 5, 6, 8 (x 10^k) >= x: default limits
+    change in steps, so they rarely jump (and the cached background is re-used)."""
+    x = max(float(x), 1e-3)
+    e = 10.0 ** np.floor(np.log10(x))
+    for m in (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0):
+        if m * e >= x * (1 - 1e-12):
+            return m * e
+    return 10.0 * e
 
 
 # ---------------------------------------------------------------------------- figure
@@ -213,18 +227,20 @@ class _Frame:
         self.fig = Figure(figsize=((W + 0.25) / _DPI, (H + 0.25) / _DPI), dpi=_DPI)
         self.fig.patch.set_facecolor("white")
         self.canvas = FigureCanvasAgg(self.fig)
-        self.fs = float(np.clip(7.0 * min(H, W / len(views)) / 320.0, 5.0, 12.0))
+        self.fs = float(np.clip(8.0 * min(H, W / len(views)) / 300.0, 5.5, 12.0))
         self.cmap_zone = colormaps["viridis"]
         self.cmap_T = colormaps["coolwarm"]
         self.norm_T = Normalize(T_GLASSY_K, T_RUBBERY_K)
 
         n_bars = int(zone_bar) + int(temp_bar)
-        title_h = 2.2 * self.fs / 72 * _DPI            # px
-        bar_h = n_bars * 3.6 * self.fs / 72 * _DPI
-        pad_l, pad_b, pad_r = 5.2 * self.fs / 72 * _DPI, 3.6 * self.fs / 72 * _DPI, 0.8 * self.fs
+        px = self.fs / 72 * _DPI                          # one font size in pixels
+        title_h, bar_row = 2.0 * px, 3.4 * px
+        bar_h = n_bars * bar_row
+        pad_l, pad_b, pad_r = 5.2 * px, 3.4 * px, 0.8 * self.fs
         cell_w = W / len(views)
-        side = max(8.0, min(cell_w - pad_l - pad_r, H - title_h - bar_h - pad_b - 0.5 * self.fs))
-        y0 = bar_h + pad_b + 0.5 * (H - title_h - bar_h - pad_b - side)
+        side = max(8.0, min(cell_w - pad_l - pad_r, H - title_h - bar_h - pad_b - 0.3 * px))
+        y0 = bar_h + pad_b + 0.5 * (H - title_h - bar_h - pad_b - side)   # panel bottom
+        bars_top = y0 - pad_b
         self.axes, self.side_px = [], side
         for k, v in enumerate(views):
             x0 = k * cell_w + pad_l + 0.5 * (cell_w - pad_l - pad_r - side)
@@ -240,19 +256,18 @@ class _Frame:
             ax.text(0.02, 0.98, v, transform=ax.transAxes, ha="left", va="top",
                     fontsize=self.fs, color="#555555")
             self.axes.append(ax)
-        self.title = self.fig.text(0.5, 1.0 - 0.55 * title_h / H, "", ha="center",
-                                   va="center", fontsize=1.1 * self.fs)
+        self.title = self.fig.text(0.5, min(y0 + side + 0.5 * title_h, H - 0.6 * title_h) / H,
+                                   "", ha="center", va="center", fontsize=1.1 * self.fs)
         bar_w = min(0.6 * W, 360.0)
         row = 0
         for show, cmap, norm, label in (
+                (zone_bar, self.cmap_zone, Normalize(0.0, 1.0), "fill: zone value (norm. pH)"),
                 (temp_bar, self.cmap_T, self.norm_T,
-                 "outline: T [K]  (blue glassy / locked, red rubbery)"),
-                (zone_bar, self.cmap_zone, Normalize(0.0, 1.0), "fill: zone value (norm. pH)")):
+                 "outline: T [K]  (blue glassy / locked, red rubbery)")):
             if not show:
                 continue
-            yb = (row * 3.6 + 2.0) * self.fs / 72 * _DPI
-            cax = self.fig.add_axes(((W - bar_w) / 2 / W, yb / H, bar_w / W,
-                                     0.9 * self.fs / 72 * _DPI / H))
+            yb = bars_top - (row + 1) * bar_row + 1.9 * px
+            cax = self.fig.add_axes(((W - bar_w) / 2 / W, yb / H, bar_w / W, 0.9 * px / H))
             cb = self.fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax,
                                    orientation="horizontal")
             cb.ax.tick_params(labelsize=0.8 * self.fs, length=2, pad=1)
@@ -261,6 +276,7 @@ class _Frame:
             cb.update_ticks()
             row += 1
         self.dynamic: list = []
+        self._bg = None           # (limits key, saved background of the static figure)
 
     def clear(self):
         for a in self.dynamic:
@@ -271,11 +287,29 @@ class _Frame:
         self.dynamic.append(artist)
         return artist
 
-    def to_array(self):
+    def set_limits(self, lims2d):
+        """lims2d: per axes (xlo, xhi, ylo, yhi). Re-draws the static background (axes,
+        ticks, labels, colourbars) only when the limits change."""
+        key = tuple(tuple(float(x) for x in l) for l in lims2d)
+        if self._bg is not None and self._bg[0] == key:
+            return
+        for ax, (a, b, c, d) in zip(self.axes, lims2d):
+            ax.set_xlim(a, b)
+            ax.set_ylim(c, d)
+        self.title.set_visible(False)
         self.canvas.draw()
+        self.title.set_visible(True)
+        self._bg = (key, self.canvas.copy_from_bbox(self.fig.bbox))
+
+    def to_array(self):
+        """Background + this frame's artists (in z-order) -> (H, W, 3) uint8."""
+        self.canvas.restore_region(self._bg[1])
+        renderer = self.canvas.get_renderer()
+        for a in sorted(self.dynamic, key=lambda a: a.get_zorder()):
+            a.draw(renderer)
+        self.title.draw(renderer)
         buf = np.asarray(self.canvas.buffer_rgba())
-        out = np.empty((self.H, self.W, 3), dtype=np.uint8)
-        out[...] = 255
+        out = np.full((self.H, self.W, 3), 255, dtype=np.uint8)
         h, w = min(self.H, buf.shape[0]), min(self.W, buf.shape[1])
         out[:h, :w] = buf[:h, :w, :3]
         return out
@@ -337,8 +371,8 @@ def render_frame(centerlines, *, width_mm, zone_values=None, zone_of_node=None,
     centerlines    (R, n, 3) mm, scene frame (or (n, 3) for one rod); point 0 is the
                    clamped base.
     width_mm       band width of every rod in the view.
-    zone_values    per-segment fill values in [0, 1]: (R, n-1) or (n-1,); or, with
-                   ``zone_of_node``, one value per zone (n_zones,).
+    zone_values    per-segment fill values in [0, 1]: (R, n-1), or (n-1,) for every rod;
+                   with ``zone_of_node`` a 1-D array is one value per zone (n_zones,).
     zone_of_node   optional int (R, n-1) or (n-1,): zone index of each segment (-1: none),
                    used to gather per-zone ``zone_values`` / ``temperatures_K``.
     temperatures_K per-segment outline temperature like ``zone_values``; colours clip
@@ -399,8 +433,35 @@ def render_frame(centerlines, *, width_mm, zone_values=None, zone_of_node=None,
             fr.clear()
 
 
+def _band(q, width):
+    """Mitred band of ``width`` around the 2D polyline q (n, 2): left and right edge
+    points (n, 2) each, or None if the polyline has no length in this view."""
+    d = np.diff(q, axis=0)
+    ln = np.linalg.norm(d, axis=1)
+    ok = ln > 1e-9 * (np.abs(q).max() + width)
+    if not np.any(ok):
+        return None
+    idx = np.where(ok, np.arange(len(d)), -1)
+    idx = np.maximum.accumulate(idx)                    # forward fill
+    first = int(np.argmax(ok))
+    idx[idx < 0] = first                                # leading gaps: first valid
+    u = d[idx] / ln[idx, None]
+    m = np.stack([-u[:, 1], u[:, 0]], axis=1)           # segment normals
+    nn = np.empty_like(q)
+    nn[0], nn[-1] = m[0], m[-1]
+    s = m[:-1] + m[1:]
+    sl = np.linalg.norm(s, axis=1)
+    flip = sl < 1e-6                                    # 180 degree reversal
+    s[flip], sl[flip] = m[1:][flip], 1.0
+    s /= sl[:, None]
+    cos = np.maximum(np.sum(s * m[1:], axis=1), 0.5)    # mitre, limited to 2x
+    nn[1:-1] = s / cos[:, None]
+    off = 0.5 * width * nn
+    return q + off, q - off
+
+
 def _draw(fr, c, width, zv, tk, tp, tt, ob, lim, title):
-    from matplotlib.collections import LineCollection
+    from matplotlib.collections import LineCollection, PolyCollection
     from matplotlib.patches import Circle, FancyArrowPatch, Polygon
 
     R, n = c.shape[:2]
@@ -416,43 +477,60 @@ def _draw(fr, c, width, zv, tk, tp, tt, ob, lim, title):
         edge[ok] = fr.cmap_T(fr.norm_T(np.clip(tk[ok], T_GLASSY_K, T_RUBBERY_K)))
     fr.title.set_text(title)
 
-    for ax, view in zip(fr.axes, fr.views):
-        h, v, d, sgn = VIEWS[view]
+    lims2d = []
+    for view in fr.views:
+        h, v = VIEWS[view][:2]
         # equal aspect: both ranges get the larger span, about their own centres
         ch, cv = lim[h].mean(), lim[v].mean()
         half = 0.5 * max(lim[h, 1] - lim[h, 0], lim[v, 1] - lim[v, 0])
-        ax.set_xlim(ch - half, ch + half)
-        ax.set_ylim(cv - half, cv + half)
-        pt_per_mm = fr.side_px / (2 * half) * 72.0 / _DPI
-        lw_fill = max(width * pt_per_mm, 1.2)
-        lw_edge = lw_fill + max(0.16 * lw_fill, 1.8)
+        lims2d.append((ch - half, ch + half, cv - half, cv + half))
+    fr.set_limits(lims2d)
+
+    for ax, view, (x0, x1, _, _) in zip(fr.axes, fr.views, lims2d):
+        h, v, d, sgn = VIEWS[view]
+        span = x1 - x0
+        pt_per_mm = fr.side_px / span * 72.0 / _DPI
+        lw_out = float(np.clip(0.1 * width * pt_per_mm, 1.2, 4.0))
 
         if ob is not None:
-            kind, geo, rad = _object_outline(ob, h, v, 2 * half)
+            kind, geo, rad = _object_outline(ob, h, v, span)
             patch = (Circle(geo, rad) if kind == "circle" else Polygon(geo, closed=True))
             patch.set(facecolor=_OBJECT_COLOUR, edgecolor="#6e6e6e", alpha=0.75, zorder=1,
                       linewidth=0.8)
             fr.add(ax.add_patch(patch))
 
         order = np.argsort(sgn * c[:, :, d].mean(axis=1), kind="stable")   # far first
+        bars = []
         for k, r in enumerate(order):
             q = c[r][:, [h, v]]
-            segs = np.stack([q[:-1], q[1:]], axis=1)
+            band = _band(q, width)
             z = 2.0 + 0.01 * k
-            for colours, lw, dz in ((edge[r], lw_edge, 0.0), (fill[r], lw_fill, 0.005)):
-                lc = LineCollection(segs, colors=colours, linewidths=lw, capstyle="round",
-                                    joinstyle="round", zorder=z + dz)
-                fr.add(ax.add_collection(lc))
-        # clamps: a dark bar across each rod's first segment at the base
-        bars = []
-        for r in range(R):
-            q = c[r][:, [h, v]]
-            t = q[1] - q[0]
-            nt = np.linalg.norm(t)
-            nrm = np.array([-t[1], t[0]]) / nt if nt > 1e-9 * (half + 1) else np.array([1.0, 0.0])
-            bars.append([q[0] - 0.75 * width * nrm, q[0] + 0.75 * width * nrm])
-        fr.add(ax.add_collection(LineCollection(bars, colors="#111111",
-                                                linewidths=max(2.0, 0.2 * lw_fill), zorder=3)))
+            if band is None:             # seen end-on: the square cross-section
+                ctr, hw = q.mean(axis=0), 0.5 * width
+                left = np.array([ctr + (-hw, hw), ctr + (hw, hw)])
+                right = np.array([ctr + (-hw, -hw), ctr + (hw, -hw)])
+                fc, ec = fill[r][-1:], edge[r][-1:]
+                left_end = None
+            else:
+                left, right = band
+                fc, ec = fill[r], edge[r]
+                left_end = left[0]
+            quads = np.stack([left[:-1], left[1:], right[1:], right[:-1]], axis=1)
+            fr.add(ax.add_collection(PolyCollection(quads, facecolors=fc, edgecolors=fc,
+                                                    linewidths=0.6, zorder=z)))
+            sides = np.concatenate([np.stack([left[:-1], left[1:]], 1),
+                                    np.stack([right[:-1], right[1:]], 1),
+                                    [[left[-1], right[-1]]]])
+            fr.add(ax.add_collection(LineCollection(
+                sides, colors=np.concatenate([ec, ec, ec[-1:]]), linewidths=lw_out,
+                capstyle="projecting", zorder=z + 0.005)))
+            if left_end is not None:   # clamp: a dark bar across the base end, 1.5 widths
+                mid, half_bar = 0.5 * (left[0] + right[0]), 0.75 * (left[0] - right[0])
+                bars.append([mid - half_bar, mid + half_bar])
+        if bars:
+            fr.add(ax.add_collection(LineCollection(bars, colors="#111111",
+                                                    linewidths=max(2.0, 1.5 * lw_out),
+                                                    zorder=3)))
 
         if tp is not None:
             p = tp[:, [h, v]]
@@ -467,13 +545,12 @@ def _draw(fr, c, width, zv, tk, tp, tt, ob, lim, title):
                            zorder=4.1)[0])
             if tt is not None:
                 dv = tt[[h, v]]
-                L = 0.18 * 2 * half
                 if np.linalg.norm(dv) > 0.05:
-                    arr = FancyArrowPatch(tuple(p[-1]), tuple(p[-1] + L * dv),
+                    arr = FancyArrowPatch(tuple(p[-1]), tuple(p[-1] + 0.18 * span * dv),
                                           arrowstyle="-|>", mutation_scale=1.6 * fr.fs,
                                           color=_TARGET_COLOUR, linewidth=1.6, zorder=4.2)
                     fr.add(ax.add_patch(arr))
-                else:      # tangent (nearly) along the line of sight: dot in a circle
+                else:      # tangent (nearly) along the line of sight: dot in the circle
                     fr.add(ax.plot(p[-1:, 0], p[-1:, 1], marker="o",
                                    markersize=0.35 * fr.fs, color=_TARGET_COLOUR,
                                    linestyle="none", zorder=4.2)[0])

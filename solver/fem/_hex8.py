@@ -106,9 +106,10 @@ def _inv3(A, out):
 def precompute_geometry(X, hexes, qp, qw, nenh, dNdX, wdet, G):
     """Reference-configuration data at the Gauss points.
 
-    X (n,3), hexes (m,8), qp (nq,3), qw (nq,). Outputs: dNdX (m,nq,8,3) shape gradients,
-    wdet (m,nq) weight * det J, G (m,nq,3,3) gradients of the incompatible modes
-    (G[e,q,mode,:], only if nenh == 3). Returns the number of points with det J <= 0.
+    X (n,3), hexes (m,8), qp (nq,3), qw (nq,), nenh (m,) modes per element (0 or 3).
+    Outputs: dNdX (m,nq,8,3) shape gradients, wdet (m,nq) weight * det J, G (m,nq,3,3)
+    gradients of the incompatible modes (G[e,q,mode,:], where nenh[e] == 3).
+    Returns the number of points with det J <= 0.
     """
     m = hexes.shape[0]
     nq = qp.shape[0]
@@ -119,7 +120,7 @@ def precompute_geometry(X, hexes, qp, qw, nenh, dNdX, wdet, G):
     J0i = np.empty((3, 3))
     nneg = 0
     for e in range(m):
-        if nenh > 0:
+        if nenh[e] > 0:
             shape_hex8(0.0, 0.0, 0.0, N, dN)
             for i in range(3):
                 for K in range(3):
@@ -147,7 +148,7 @@ def precompute_geometry(X, hexes, qp, qw, nenh, dNdX, wdet, G):
                     for K in range(3):
                         s += dN[a, K] * Ji[K, I]
                     dNdX[e, q, a, I] = s
-            if nenh > 0:
+            if nenh[e] > 0:
                 for mm in range(3):
                     c = -2.0 * qp[q, mm] * j0 / j
                     for I in range(3):
@@ -159,7 +160,7 @@ def precompute_geometry(X, hexes, qp, qw, nenh, dNdX, wdet, G):
 def deformation_gradients(U, alpha, hexes, dNdX, G, nenh, F):
     """F[e,q] = I + sum_a U[node_a] (x) dNdX[e,q,a] (+ sum_m alpha[e,m] (x) G[e,q,m]).
 
-    U (n,3) displacements, alpha (m,3,3) mode amplitudes [mode, component].
+    U (n,3) displacements, alpha (m,3,3) mode amplitudes [mode, component], nenh (m,).
     Returns the number of points with det F <= 0.
     """
     m = hexes.shape[0]
@@ -172,7 +173,7 @@ def deformation_gradients(U, alpha, hexes, dNdX, G, nenh, F):
                     s = 1.0 if i == J else 0.0
                     for a in range(8):
                         s += U[hexes[e, a], i] * dNdX[e, q, a, J]
-                    for mm in range(nenh):
+                    for mm in range(nenh[e]):
                         s += alpha[e, mm, i] * G[e, q, mm, J]
                     F[e, q, i, J] = s
             f = F[e, q]
@@ -254,7 +255,8 @@ def _solve_inplace(A, Bm, n, ncol):
 def element_matrices(e, hexes, dNdX, wdet, G, nenh, F, S, D, with_K, Ke, fe, B, DB):
     """Internal force fe (3*nen,) and tangent Ke (3*nen, 3*nen) of element e.
 
-    nen = 8 + nenh 'nodes' (the incompatible modes act as nodes with gradients G).
+    nen = 8 + nenh 'nodes' (nenh of this element; the incompatible modes act as nodes
+    with gradients G).
     fe_ak = sum_q w B_a^T S;  Ke_ab = sum_q w (B_a^T D B_b + (g_a . S g_b) I).
     B (nen,6,3), DB (nen,6,3) are scratch buffers.
     """
@@ -349,17 +351,14 @@ def assemble(hexes, dNdX, wdet, G, nenh, F, S, D, fixed, duc, blockpos, nodeptr,
     (displacement part, fixed DOFs included: reactions); fcond (ndof,) condensed
     right-hand side fint - K_ua K_aa^-1 r_a + K_fc duc; fabs (ndof,) sum of |element
     forces| (a force scale); Hc (m,9,24) = K_aa^-1 K_au, hc (m,9) = K_aa^-1 r_a and
-    ra (m,9) the mode residuals (only for nenh = 3).
+    ra (m,9) the mode residuals (elements with nenh[e] = 3; nenh is (m,)).
     Returns the number of elements whose K_aa was singular (their modes are frozen).
     """
     m = hexes.shape[0]
-    nen = 8 + nenh
-    nd = 3 * nen
-    na = 3 * nenh
-    Ke = np.empty((nd, nd))
-    fe = np.empty(nd)
-    B = np.empty((nen, 6, 3))
-    DB = np.empty((nen, 6, 3))
+    Ke = np.empty((33, 33))
+    fe = np.empty(33)
+    B = np.empty((11, 6, 3))
+    DB = np.empty((11, 6, 3))
     Kaa = np.empty((9, 9))
     RHS = np.empty((9, 25))
     Kc = np.empty((24, 24))
@@ -372,17 +371,19 @@ def assemble(hexes, dNdX, wdet, G, nenh, F, S, D, fixed, duc, blockpos, nodeptr,
     if with_K:
         data[:] = 0.0
     for e in range(m):
-        element_matrices(e, hexes, dNdX, wdet, G, nenh, F, S, D, with_K, Ke, fe, B, DB)
+        ne = nenh[e]
+        na = 3 * ne
+        element_matrices(e, hexes, dNdX, wdet, G, ne, F, S, D, with_K, Ke, fe, B, DB)
         for i in range(24):
             fc[i] = fe[i]
-        if nenh > 0:
+        if ne > 0:
             for i in range(na):
                 ra[e, i] = fe[24 + i]
         if with_K:
             for i in range(24):
                 for j in range(24):
                     Kc[i, j] = Ke[i, j]
-            if nenh > 0:
+            if ne > 0:
                 for i in range(na):
                     for j in range(na):
                         Kaa[i, j] = Ke[24 + i, 24 + j]
@@ -461,9 +462,14 @@ def assemble(hexes, dNdX, wdet, G, nenh, F, S, D, fixed, duc, blockpos, nodeptr,
 def update_modes(alpha0, s, du, hexes, Hc, hc, nenh, alpha):
     """alpha = alpha0 + s * dalpha, dalpha = -(h + H du_e) (static condensation)."""
     m = hexes.shape[0]
-    na = 3 * nenh
     ue = np.empty(24)
     for e in range(m):
+        na = 3 * nenh[e]
+        for i in range(3):
+            for c in range(3):
+                alpha[e, i, c] = alpha0[e, i, c]
+        if na == 0:
+            continue
         for a in range(8):
             for k in range(3):
                 ue[3 * a + k] = du[3 * hexes[e, a] + k]
@@ -480,8 +486,8 @@ def update_modes(alpha0, s, du, hexes, Hc, hc, nenh, alpha):
 def mode_increment(du, hexes, Hc, hc, nenh, dalpha):
     """dalpha (m, 9) = -(h + H du_e) without applying it."""
     m = hexes.shape[0]
-    na = 3 * nenh
     for e in range(m):
+        na = 3 * nenh[e]
         for i in range(na):
             d = -hc[e, i]
             for a in range(8):

@@ -45,6 +45,8 @@ class MaterialAdapter:
 
     has_history = False
     name = "material"
+    #: element used for this region when the solver is built with element="auto"
+    default_element = "hex8i"
 
     def bind(self, npts: int, S_out=None, D_out=None):
         self.npts = int(npts)
@@ -137,6 +139,10 @@ class GelAdapter(MaterialAdapter):
     """
 
     name = "gel"
+    # hex8i gel elements lose stability in laterally confined swelling (measured, see
+    # solver.fem._hex8); the gel is compressible (nu ~ 0.2) and 1e4x softer than the
+    # walls, so plain hex8 costs it nothing in bending
+    default_element = "hex8"
 
     def __init__(self, params: GelParams = PAA_PAPER, ref_pH: float = 2.0, law: GelLaw = None):
         self.law = law if law is not None else GelLaw(params, ref_pH)

@@ -87,7 +87,10 @@ class FEMSolver:
         hexes: (m, 8) connectivity, VTK/C3D8 order, positive volume.
         region: (m,) region id per element; ``materials[id]`` must be an adapter.
         materials: dict {region id: MaterialAdapter}.
-        element: "hex8i" (incompatible modes, default) or "hex8" (plain trilinear).
+        element: "auto" (default: each region's ``adapter.default_element``, i.e. hex8
+            for the gel, hex8i for walls / elastic parts), "hex8i" (incompatible
+            modes everywhere), "hex8" (plain trilinear everywhere) or a dict
+            {region id: "hex8" | "hex8i"}.
         cell_index: (m,) optional cell id per element (pH_cell / T_cell inputs).
         linear_solver: name for :func:`solver.fem.linsolve.make_linear_solver`.
         pH0: initial bath pH per element (default: a gel region's ref_pH, else 7).
@@ -95,7 +98,7 @@ class FEMSolver:
     DOF numbering: dof = 3 * node + component.
     """
 
-    def __init__(self, nodes, hexes, region, materials, *, element: str = "hex8i",
+    def __init__(self, nodes, hexes, region, materials, *, element="auto",
                  cell_index=None, linear_solver: str = "auto", pH0=None, T0=293.15):
         X = np.ascontiguousarray(nodes, dtype=float)
         H = np.ascontiguousarray(hexes, dtype=np.int64)
@@ -105,13 +108,25 @@ class FEMSolver:
             raise ValueError(f"hexes must be (m, 8), got {H.shape}")
         if H.min() < 0 or H.max() >= X.shape[0]:
             raise ValueError("hexes reference nodes outside 0..n-1")
-        if element not in ELEMENTS:
-            raise ValueError(f"element must be one of {sorted(ELEMENTS)}, got {element!r}")
         reg = np.asarray(region, dtype=np.int64).reshape(-1)
         if reg.shape[0] != H.shape[0]:
             raise ValueError("region must have one entry per element")
-        self.element = element
-        self.nenh = ELEMENTS[element]
+        if not isinstance(materials, dict):
+            materials = dict(enumerate(materials))
+        for r in np.unique(reg):
+            if int(r) not in materials or not isinstance(materials[int(r)], MaterialAdapter):
+                raise ValueError(f"region {int(r)} has no MaterialAdapter in materials")
+        if isinstance(element, dict):
+            el_of = {int(r): element.get(int(r), materials[int(r)].default_element)
+                     for r in np.unique(reg)}
+        elif element == "auto":
+            el_of = {int(r): materials[int(r)].default_element for r in np.unique(reg)}
+        else:
+            el_of = {int(r): element for r in np.unique(reg)}
+        for r, el in el_of.items():
+            if el not in ELEMENTS:
+                raise ValueError(f"element {el!r} (region {r}) is not one of {sorted(ELEMENTS)}")
+        self.element = el_of                       # region id -> element name
         self.n_nodes = X.shape[0]
         self.n_elem = H.shape[0]
         self.ndof = 3 * self.n_nodes
@@ -122,6 +137,8 @@ class FEMSolver:
         self._iperm[self._perm] = np.arange(self.n_elem)
         self.hexes = np.ascontiguousarray(H[self._perm])
         self.region = reg[self._perm]
+        self._nenh = np.array([ELEMENTS[el_of[int(r)]] for r in self.region], dtype=np.int64)
+        self.has_modes = bool(self._nenh.any())
         self.cell_index = None
         if cell_index is not None:
             ci = np.asarray(cell_index, dtype=np.int64).reshape(-1)
@@ -136,7 +153,7 @@ class FEMSolver:
         self._dNdX = np.zeros((m, nq, 8, 3))
         self._wdet = np.zeros((m, nq))
         self._G = np.zeros((m, nq, 3, 3))
-        nneg = _hex8.precompute_geometry(X, self.hexes, self.qp, self.qw, self.nenh,
+        nneg = _hex8.precompute_geometry(X, self.hexes, self.qp, self.qw, self._nenh,
                                          self._dNdX, self._wdet, self._G)
         if nneg:
             raise ValueError(f"{nneg} Gauss points with non-positive Jacobian "
@@ -160,11 +177,11 @@ class FEMSolver:
         self._fint = np.zeros(self.ndof)
         self._fcond = np.zeros(self.ndof)
         self._fabs = np.zeros(self.ndof)
-        na = 3 * self.nenh
-        self._Hc = np.zeros((m, max(na, 1), 24))
-        self._hc = np.zeros((m, max(na, 1)))
-        self._ra = np.zeros((m, max(na, 1)))
-        self._dalpha = np.zeros((m, max(na, 1)))
+        mm = m if self.has_modes else 1
+        self._Hc = np.zeros((mm, 9, 24))
+        self._hc = np.zeros((mm, 9))
+        self._ra = np.zeros((m, 9))
+        self._dalpha = np.zeros((m, 9))
         self._diag_fixed = 1.0
         self._kdiag_norm = 0.0
         self.h_char = float((self._wdet.sum() / m) ** (1.0 / 3.0))
@@ -172,16 +189,12 @@ class FEMSolver:
         self.reactions = np.zeros(self.ndof)
         self.time = 0.0
         # regions -> adapters
-        if not isinstance(materials, dict):
-            materials = dict(enumerate(materials))
         self.materials = {}
         self._regions = []
         Sq = self._S.reshape(-1, 6)
         Dq = self._D.reshape(-1, 6, 6)
         for r in np.unique(self.region):
             r = int(r)
-            if r not in materials or not isinstance(materials[r], MaterialAdapter):
-                raise ValueError(f"region {r} has no MaterialAdapter in materials")
             e = np.flatnonzero(self.region == r)
             sl = slice(int(e[0]) * nq, (int(e[-1]) + 1) * nq)
             ad = materials[r]
@@ -317,7 +330,7 @@ class FEMSolver:
         """
         t0 = time.perf_counter()
         nneg = _hex8.deformation_gradients(U, alpha, self.hexes, self._dNdX, self._G,
-                                           self.nenh, self._F)
+                                           self._nenh, self._F)
         Fq = self._F.reshape(-1, 3, 3)
         Sq = self._S.reshape(-1, 6)
         Dq = self._D.reshape(-1, 6, 6)
@@ -330,7 +343,7 @@ class FEMSolver:
             nbad += int(nb)
         if not (np.all(np.isfinite(self._S)) and (not with_K or np.all(np.isfinite(self._D)))):
             nbad += 1
-        nsing = _hex8.assemble(self.hexes, self._dNdX, self._wdet, self._G, self.nenh,
+        nsing = _hex8.assemble(self.hexes, self._dNdX, self._wdet, self._G, self._nenh,
                                self._F, self._S, self._D, self._fixed, duc, self._blockpos,
                                self._nodeptr, self._indptr, self._diagpos, self._diag_fixed,
                                with_K, self._data, self._fint, self._fcond, self._fabs,
@@ -504,8 +517,8 @@ class FEMSolver:
             except LinearSolverError as exc:
                 return False, it, hist, f"linear solver: {exc}"
             du[~free] = duc[~free]
-            if self.nenh:
-                _hex8.mode_increment(du, self.hexes, self._Hc, self._hc, self.nenh,
+            if self.has_modes:
+                _hex8.mode_increment(du, self.hexes, self._Hc, self._hc, self._nenh,
                                      self._dalpha)
             da = self._dalpha
             # line search on g(s) = [du; da] . [r_u; r_a](s)
@@ -518,7 +531,7 @@ class FEMSolver:
             s, s_lo, g_lo, accepted, last_nb = 1.0, 0.0, g0, False, 0
             for ls_it in range(8):
                 Ut[:] = U0 + s * du.reshape(-1, 3)
-                if self.nenh:
+                if self.has_modes:
                     at[:] = a0 + s * da.reshape(-1, 3, 3)
                 duc_s = (1.0 - s) * duc
                 last_nb = self._evaluate(Ut, at, ctxs, duc_s)
@@ -598,7 +611,7 @@ class FEMSolver:
         """Re-evaluate F, S at the committed state (no change to any state)."""
         ctxs = self._contexts(self.pH, self.T, self.T, 0.0, self.time)
         _hex8.deformation_gradients(self.U, self.alpha, self.hexes, self._dNdX, self._G,
-                                    self.nenh, self._F)
+                                    self._nenh, self._F)
         Fq = self._F.reshape(-1, 3, 3)
         Sq = self._S.reshape(-1, 6)
         for r, sl, ad in self._regions:

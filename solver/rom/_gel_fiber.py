@@ -198,6 +198,27 @@ def gel_confined_stress(lam, gp, i0, w, xH, P, Pu, use_table):
 
 
 @njit(cache=True)
+def gel_exact_stress(lam, gp, xH):
+    """``gel_confined_stress`` with the exact Donnan kernel (table miss / verification)."""
+    bad = False
+    if lam <= 1e-6:
+        lam = 1e-6
+        bad = True
+    u = gp[GP_LNLAM03] + math.log(lam)
+    if not (u > J_MIN_EXCESS):
+        u = J_MIN_EXCESS
+        bad = True
+    J = math.exp(u)
+    p, dp = osmotic_pressure(J, xH, gp[GP_XPLUS] + xH, gp[GP_NV], gp[GP_CHI], gp[GP_F],
+                             gp[GP_K])
+    il = 1.0 / lam
+    G = gp[GP_G]
+    s = G * (lam * gp[GP_ILAM0] - gp[GP_ILAM03] * il) - gp[GP_KTV] * p
+    ds = G * (gp[GP_ILAM0] + gp[GP_ILAM03] * il * il) - gp[GP_KTV] * dp * J * il
+    return s, ds, bad
+
+
+@njit(cache=True)
 def gel_confined_many(lam, gp, pH, P, Pu, use_table, s_out, ds_out):
     """Vectorised ``gel_confined_stress`` for tests: one pH per point. Returns n_bad."""
     w = np.empty(4)

@@ -50,54 +50,12 @@ def lu_factor(A, piv, nd):
 
 
 @njit(cache=True)
-def lu_solve_vec(A, piv, b, nd):
-    for k in range(nd):
-        p = piv[k]
-        if p != k:
-            t = b[k]
-            b[k] = b[p]
-            b[p] = t
-    for i in range(nd):
-        s = b[i]
-        for j in range(i):
-            s -= A[i, j] * b[j]
-        b[i] = s
-    for i in range(nd - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, nd):
-            s -= A[i, j] * b[j]
-        b[i] = s / A[i, i]
-
-
-@njit(cache=True)
-def lu_solve_mat(A, piv, B, nd):
-    """Solve A X = B in place for the nd columns of B."""
-    for k in range(nd):
-        p = piv[k]
-        if p != k:
-            for c in range(nd):
-                t = B[k, c]
-                B[k, c] = B[p, c]
-                B[p, c] = t
-    for c in range(nd):
-        for i in range(nd):
-            s = B[i, c]
-            for j in range(i):
-                s -= A[i, j] * B[j, c]
-            B[i, c] = s
-        for i in range(nd - 1, -1, -1):
-            s = B[i, c]
-            for j in range(i + 1, nd):
-                s -= A[i, j] * B[j, c]
-            B[i, c] = s / A[i, i]
-
-
-@njit(cache=True)
 def block_tridiag_solve(Kd, Ku, Kl, rhs, x, n, nd, S, piv, Cp, dp):
     """Solve for nodes 1..n-1: Kd[i] x_i + Kl[i] x_{i-1} + Ku[i] x_{i+1} = rhs[i].
 
-    Kd, Ku, Kl (n, nd, nd), rhs/x (n, nd); x[0] is set to 0. Kd is overwritten.
-    Work: S (nd, nd), piv (nd,), Cp (n, nd, nd), dp (n, nd).
+    Kd, Ku, Kl (n, nd, nd), rhs/x (n, nd); x[0] is set to 0. Inputs are not modified.
+    Work: S (nd, nd), piv (nd,), Cp (n, nd, nd), dp (n, nd). Index-based throughout
+    (no array views: each view costs a reference-count round trip).
     """
     for a in range(nd):
         x[0, a] = 0.0
@@ -117,12 +75,44 @@ def block_tridiag_solve(Kd, Ku, Kl, rhs, x, n, nd, S, piv, Cp, dp):
                         dp[i, a] -= l * dp[i - 1, c]
         if not lu_factor(S, piv, nd):
             return False
-        lu_solve_vec(S, piv, dp[i], nd)
-        if i < n - 1:
+        # forward/back substitution for dp[i] and (if not last) the nd columns of Cp[i]
+        last = i == n - 1
+        if not last:
             for a in range(nd):
                 for b in range(nd):
                     Cp[i, a, b] = Ku[i, a, b]
-            lu_solve_mat(S, piv, Cp[i], nd)
+        for k in range(nd):
+            p = piv[k]
+            if p != k:
+                t = dp[i, k]
+                dp[i, k] = dp[i, p]
+                dp[i, p] = t
+                if not last:
+                    for c in range(nd):
+                        t = Cp[i, k, c]
+                        Cp[i, k, c] = Cp[i, p, c]
+                        Cp[i, p, c] = t
+        for r in range(1, nd):
+            for j in range(r):
+                f = S[r, j]
+                if f != 0.0:
+                    dp[i, r] -= f * dp[i, j]
+                    if not last:
+                        for c in range(nd):
+                            Cp[i, r, c] -= f * Cp[i, j, c]
+        for r in range(nd - 1, -1, -1):
+            for j in range(r + 1, nd):
+                f = S[r, j]
+                if f != 0.0:
+                    dp[i, r] -= f * dp[i, j]
+                    if not last:
+                        for c in range(nd):
+                            Cp[i, r, c] -= f * Cp[i, j, c]
+            inv = 1.0 / S[r, r]
+            dp[i, r] *= inv
+            if not last:
+                for c in range(nd):
+                    Cp[i, r, c] *= inv
     for a in range(nd):
         x[n - 1, a] = dp[n - 1, a]
     for i in range(n - 2, 0, -1):

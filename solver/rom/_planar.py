@@ -23,8 +23,8 @@ import numpy as np
 from numba import njit
 
 from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve
-from ._section import (SP_EINF, SP_NU, cell_gel_weights, section_planar, smp_zone_coeffs,
-                       zone_dxi, zone_temperature)
+from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
+                       zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
 from ._gel_fiber import GP_G, GP_JDPH, GP_JPH0, GP_LAM0
 
@@ -36,16 +36,35 @@ OP_SIZE = 11
 
 @njit(cache=True)
 def assemble(Q, r0, n_el, Le, Fu, Fz,
-             pt_off, pt_u, pt_ws, pt_wg, pt_cell, cell_zone,
+             pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
              E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
              gp, P, Pu, gi0, gw, gxH, use_table,
-             sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
-             res, Kd, Ku, Kl, sec, want_K, Fref, Lref):
+             sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
+             st, sres, Csec, res, Kd, Ku, Kl, want_K, Fref, Lref):
     """Residual (internal - external) and block tangent of rod r0 at nodes Q (n, 3).
 
     Returns (n_bad, max scaled |res| over free DOFs, scaled 2-norm^2).
     """
     n = n_el + 1
+    g0 = r0 * n_el
+    iL = 1.0 / Le
+    for e in range(n_el):
+        g = g0 + e
+        du = Q[e + 1, 0] - Q[e, 0]
+        dz = Q[e + 1, 1] - Q[e, 1]
+        th = 0.5 * (Q[e, 2] + Q[e + 1, 2])
+        s = math.sin(th)
+        c = math.cos(th)
+        st[g, 0] = (du * c - dz * s) * iL           # gam
+        st[g, 1] = 0.0
+        st[g, 2] = (du * s + dz * c) * iL - 1.0     # eps
+        st[g, 3] = 0.0
+        st[g, 4] = (Q[e + 1, 2] - Q[e, 2]) * iL     # kap
+        st[g, 5] = 0.0
+    nbad = sections(g0, n_el, st, pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
+                    E_inf, decay, gE, Et, e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH,
+                    use_table, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
+                    g_b, g_t, hs_b, hs_t, sres, Csec)
     for i in range(n):
         for a in range(3):
             res[i, a] = 0.0
@@ -54,27 +73,16 @@ def assemble(Q, r0, n_el, Le, Fu, Fz,
                     Kd[i, a, b] = 0.0
                     Ku[i, a, b] = 0.0
                     Kl[i, a, b] = 0.0
-    nbad = 0
-    iL = 1.0 / Le
     for e in range(n_el):
-        g = r0 * n_el + e
-        du = Q[e + 1, 0] - Q[e, 0]
-        dz = Q[e + 1, 1] - Q[e, 1]
+        g = g0 + e
         th = 0.5 * (Q[e, 2] + Q[e + 1, 2])
         s = math.sin(th)
         c = math.cos(th)
-        eps = (du * s + dz * c) * iL - 1.0
-        gam = (du * c - dz * s) * iL
-        kap = (Q[e + 1, 2] - Q[e, 2]) * iL
-        g_t[g, 0] = gam
-        nbad += section_planar(g, eps, gam, kap, pt_off, pt_u, pt_ws, pt_wg, pt_cell,
-                               cell_zone, E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
-                               gp, P, Pu, gi0, gw, gxH, use_table,
-                               sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_b, hs_b, hs_t,
-                               sec)
-        N = sec[0]
-        V = sec[1]
-        M = sec[2]
+        gam = st[g, 0]
+        eps = st[g, 2]
+        N = sres[g, 2]
+        V = sres[g, 0]
+        M = sres[g, 4]
         # internal force: L (N B_eps + V B_gam + M B_kap)
         fu = N * s + V * c
         fz = N * c - V * s
@@ -86,14 +94,16 @@ def assemble(Q, r0, n_el, Le, Fu, Fz,
         res[e + 1, 1] += fz
         res[e + 1, 2] += ft + M
         if want_K:
-            Cee = sec[3]
-            Cek = sec[4]
-            Ckk = sec[5]
-            Cgg = sec[6]
-            # B rows for DOF order (ua, za, ta, ub, zb, tb), b-node entries (x_b part)
-            # Be = (-s/L, -c/L, gam/2, s/L, c/L, gam/2)
-            # Bg = (-c/L, s/L, -(1+eps)/2, c/L, -s/L, -(1+eps)/2)
-            # Bk = (0, 0, -1/L, 0, 0, 1/L)
+            Cee = Csec[g, 2, 2]
+            Cek = Csec[g, 2, 4]
+            Ckk = Csec[g, 4, 4]
+            Cgg = Csec[g, 0, 0]
+            # B rows, DOF order (ua, za, ta, ub, zb, tb); translations enter through
+            # dx = x_b - x_a (sign -1 on node a), rotations through theta_m (1/2 each)
+            # for eps and gam and through +-1/L for kap:
+            #   B_eps = (-s/L, -c/L, gam/2, s/L, c/L, gam/2)
+            #   B_gam = (-c/L, s/L, -(1+eps)/2, c/L, -s/L, -(1+eps)/2)
+            #   B_kap = (0, 0, -1/L, 0, 0, 1/L)
             be_u = s * iL
             be_z = c * iL
             be_t = 0.5 * gam
@@ -101,18 +111,14 @@ def assemble(Q, r0, n_el, Le, Fu, Fz,
             bg_z = -s * iL
             bg_t = -0.5 * (1.0 + eps)
             bk_t = iL
-            # geometric coefficients (per unit of d(du), d(dz), d(theta_m))
+            # geometric part: N d2eps + V d2gam per unit d(dx_u), d(dx_z), d(theta_m)
             gu = (N * c - V * s) * iL
             gz = (-N * s - V * c) * iL
             gt = -N * (1.0 + eps) - V * gam
-            # Build the 6x6 element matrix entry by entry via sign patterns:
-            # translational DOF j of node A has sign -1, of node B +1; rotation DOFs
-            # enter B through theta_m (1/2 each) for eps/gam and +-1/L for kap.
             for A in range(2):
                 sA = -1.0 if A == 0 else 1.0
                 for Bn in range(2):
                     sB = -1.0 if Bn == 0 else 1.0
-                    # row DOF values of B for node A
                     for a in range(3):
                         if a == 0:
                             ea, ga, ka = sA * be_u, sA * bg_u, 0.0
@@ -129,7 +135,6 @@ def assemble(Q, r0, n_el, Le, Fu, Fz,
                                 eb, gb, kb = be_t, bg_t, sB * bk_t
                             v = (ea * (Cee * eb + Cek * kb) + ga * Cgg * gb
                                  + ka * (Cek * eb + Ckk * kb))
-                            # geometric part
                             if a == 2 and b == 2:
                                 v += 0.25 * gt
                             elif a == 2:
@@ -162,14 +167,15 @@ def assemble(Q, r0, n_el, Le, Fu, Fz,
 
 @njit(cache=True)
 def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
-           pt_off, pt_u, pt_ws, pt_wg, pt_cell, cell_zone,
+           pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
            E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
            gp, P, Pu, gi0, gw, gxH, use_table,
-           sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
-           res, Kd, Ku, Kl, sec, dx, S, piv, Cp, dp, opts):
+           sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
+           st, sres, Csec, res, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts):
     """Newton from Qb; on success Qit holds the solution and the trial states match it.
 
-    Returns (converged, iterations).
+    Line search: backtracking (halving) on the scaled residual 2-norm; a step is taken
+    when it decreases (Armijo 1e-4) or reaches the tolerance. Returns (converged, iters).
     """
     n = n_el + 1
     tol = opts[OP_TOL]
@@ -180,11 +186,11 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
     for i in range(n):
         for a in range(3):
             Qit[i, a] = Qb[i, a]
-    nbad, rmax, r2 = assemble(Qit, r0, n_el, Le, Fu, Fz, pt_off, pt_u, pt_ws, pt_wg,
+    nbad, rmax, r2 = assemble(Qit, r0, n_el, Le, Fu, Fz, pt_off, pt_u, pt_y0, pt_ws, pt_wg,
                               pt_cell, cell_zone, E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
                               gp, P, Pu, gi0, gw, gxH, use_table, sh_off, sh_cell, sh_As,
-                              sh_Ag, Gfac, Ggel, g_b, g_t, hs_b, hs_t, res, Kd, Ku, Kl, sec,
-                              True, Fref, Lref)
+                              sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
+                              st, sres, Csec, res, Kd, Ku, Kl, True, Fref, Lref)
     if nbad > 0:
         return False, 0
     for it in range(max_it):
@@ -203,11 +209,12 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
             for i in range(n):
                 for a in range(3):
                     Qtry[i, a] = Qit[i, a] + alpha * dx[i, a]
-            nbad, rmax, r2 = assemble(Qtry, r0, n_el, Le, Fu, Fz, pt_off, pt_u, pt_ws,
+            nbad, rmax, r2 = assemble(Qtry, r0, n_el, Le, Fu, Fz, pt_off, pt_u, pt_y0, pt_ws,
                                       pt_wg, pt_cell, cell_zone, E_inf, decay, gE, Et, e_b,
                                       h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH, use_table,
-                                      sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_b, g_t,
-                                      hs_b, hs_t, res, Kd, Ku, Kl, sec, True, Fref, Lref)
+                                      sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
+                                      g_b, g_t, hs_b, hs_t, st, sres, Csec, res, Kd, Ku, Kl,
+                                      True, Fref, Lref)
             if nbad == 0 and (r2 <= (1.0 - 1e-4 * alpha) * r2_old
                               or rmax <= tol or (rmax_old < 1e3 * tol and rmax < 1e3 * tol)):
                 accepted = True
@@ -228,8 +235,8 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F
                t_c,
                pH_bath_all, T_set_all, dt, F_new_all, active,
                n_el, Le, iu,
-               pt_off, pt_u, pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag,
-               cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
+               pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag,
+               sh_Jw, sh_Jg, cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
                conv, iters, nsub):
     """One step for every active copy b of the leading batch axis (sub-steps with
     cut-back; a copy's committed arrays change only when its whole step converged)."""
@@ -268,7 +275,9 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F
     Kd = np.empty((n, 3, 3))
     Ku = np.empty((n, 3, 3))
     Kl = np.empty((n, 3, 3))
-    sec = np.empty(8)
+    st = np.zeros((n_g, 6))
+    sres = np.empty((n_g, 6))
+    Csec = np.empty((n_g, 6, 6))
     dx = np.empty((n, 3))
     S = np.empty((3, 3))
     piv = np.empty(3, dtype=np.int64)
@@ -328,11 +337,12 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F
             Fu = F_c[iu] + a1 * (F_new[iu] - F_c[iu])
             Fz = F_c[2] + a1 * (F_new[2] - F_c[2])
             ok, it = newton(Qs, Qit, Qtry, 0, n_el, Le, Fu, Fz,
-                            pt_off, pt_u, pt_ws, pt_wg, pt_cell, cell_zone,
+                            pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
                             E_inf, decay, gE, Et, e_s, h_s, e_t, h_t,
                             gp, P, Pu, gi0, gw, gxH, use_table,
-                            sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_s, g_t, hs_s, hs_t,
-                            res, Kd, Ku, Kl, sec, dx, S, piv, Cp, dp, opts)
+                            sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
+                            g_s, g_t, hs_s, hs_t, st, sres, Csec, res, Kd, Ku, Kl, dx, S, piv,
+                            Cp, dp, opts)
             it_total += it
             if ok:
                 for i in range(n):

@@ -36,42 +36,31 @@ from numba import njit
 from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve
 from ._planar import (OP_DPEN, OP_EQUIL, OP_FREF, OP_KPEN, OP_LREF, OP_MAXCUT, OP_MAXIT,
                       OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL)
-from ._section import (SP_EINF, SP_NU, cell_gel_weights, section_3d, smp_zone_coeffs,
-                       zone_dxi, zone_temperature)
+from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
+                       zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
 from ._gel_fiber import GP_G, GP_JDPH, GP_JPH0, GP_LAM0
 
 
 # ------------------------------------------------------------------- rotations
 @njit(cache=True)
-def quat_to_rot(q, R):
-    w, x, y, z = q[0], q[1], q[2], q[3]
-    R[0, 0] = 1.0 - 2.0 * (y * y + z * z)
-    R[0, 1] = 2.0 * (x * y - w * z)
-    R[0, 2] = 2.0 * (x * z + w * y)
-    R[1, 0] = 2.0 * (x * y + w * z)
-    R[1, 1] = 1.0 - 2.0 * (x * x + z * z)
-    R[1, 2] = 2.0 * (y * z - w * x)
-    R[2, 0] = 2.0 * (x * z - w * y)
-    R[2, 1] = 2.0 * (y * z + w * x)
-    R[2, 2] = 1.0 - 2.0 * (x * x + y * y)
+def quat_to_rot(q, i, R, g):
+    """R[g] = rotation matrix of quaternion q[i] = (w, x, y, z)."""
+    w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+    R[g, 0, 0] = 1.0 - 2.0 * (y * y + z * z)
+    R[g, 0, 1] = 2.0 * (x * y - w * z)
+    R[g, 0, 2] = 2.0 * (x * z + w * y)
+    R[g, 1, 0] = 2.0 * (x * y + w * z)
+    R[g, 1, 1] = 1.0 - 2.0 * (x * x + z * z)
+    R[g, 1, 2] = 2.0 * (y * z - w * x)
+    R[g, 2, 0] = 2.0 * (x * z - w * y)
+    R[g, 2, 1] = 2.0 * (y * z + w * x)
+    R[g, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
 
 
 @njit(cache=True)
-def quat_mul(a, b, out):
-    w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3]
-    x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2]
-    y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1]
-    z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]
-    out[0] = w
-    out[1] = x
-    out[2] = y
-    out[3] = z
-
-
-@njit(cache=True)
-def rotate_quat(q, th0, th1, th2, out):
-    """out = exp(theta) q (spatial rotation vector theta), normalised."""
+def rotate_quat(q, i, th0, th1, th2, out):
+    """out[i] = exp(theta) q[i] (spatial rotation vector theta), normalised."""
     ang = math.sqrt(th0 * th0 + th1 * th1 + th2 * th2)
     if ang < 1e-8:
         s = 0.5 - ang * ang / 48.0
@@ -80,43 +69,16 @@ def rotate_quat(q, th0, th1, th2, out):
         s = math.sin(0.5 * ang) / ang
         c = math.cos(0.5 * ang)
     dw, dx, dy, dz = c, s * th0, s * th1, s * th2
-    w = dw * q[0] - dx * q[1] - dy * q[2] - dz * q[3]
-    x = dw * q[1] + dx * q[0] + dy * q[3] - dz * q[2]
-    y = dw * q[2] - dx * q[3] + dy * q[0] + dz * q[1]
-    z = dw * q[3] + dx * q[2] - dy * q[1] + dz * q[0]
+    qw, qx, qy, qz = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+    w = dw * qw - dx * qx - dy * qy - dz * qz
+    x = dw * qx + dx * qw + dy * qz - dz * qy
+    y = dw * qy - dx * qz + dy * qw + dz * qx
+    z = dw * qz + dx * qy - dy * qx + dz * qw
     nrm = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
-    out[0] = w * nrm
-    out[1] = x * nrm
-    out[2] = y * nrm
-    out[3] = z * nrm
-
-
-@njit(cache=True)
-def rel_rotvec_mid(qa, qb, Psi, qm):
-    """Psi = log(conj(qa) qb) (material, |Psi| <= pi) and the midpoint quaternion qm."""
-    # r = conj(qa) * qb
-    w = qa[0] * qb[0] + qa[1] * qb[1] + qa[2] * qb[2] + qa[3] * qb[3]
-    x = qa[0] * qb[1] - qa[1] * qb[0] - qa[2] * qb[3] + qa[3] * qb[2]
-    y = qa[0] * qb[2] + qa[1] * qb[3] - qa[2] * qb[0] - qa[3] * qb[1]
-    z = qa[0] * qb[3] - qa[1] * qb[2] + qa[2] * qb[1] - qa[3] * qb[0]
-    if w < 0.0:
-        w, x, y, z = -w, -x, -y, -z
-    s = math.sqrt(x * x + y * y + z * z)
-    if s < 1e-8:
-        f = 2.0 / w * (1.0 - s * s / (3.0 * w * w))
-    else:
-        f = 2.0 * math.atan2(s, w) / s
-    Psi[0] = f * x
-    Psi[1] = f * y
-    Psi[2] = f * z
-    # sqrt(r) = normalise(1 + w, x, y, z)
-    hw = 1.0 + w
-    nrm = 1.0 / math.sqrt(hw * hw + s * s)
-    rw, rx, ry, rz = hw * nrm, x * nrm, y * nrm, z * nrm
-    qm[0] = qa[0] * rw - qa[1] * rx - qa[2] * ry - qa[3] * rz
-    qm[1] = qa[0] * rx + qa[1] * rw + qa[2] * rz - qa[3] * ry
-    qm[2] = qa[0] * ry - qa[1] * rz + qa[2] * rw + qa[3] * rx
-    qm[3] = qa[0] * rz + qa[1] * ry - qa[2] * rx + qa[3] * rw
+    out[i, 0] = w * nrm
+    out[i, 1] = x * nrm
+    out[i, 2] = y * nrm
+    out[i, 3] = z * nrm
 
 
 @njit(cache=True)
@@ -136,193 +98,257 @@ def jac_scalars(psi2):
 
 
 @njit(cache=True)
-def _hat_mul(v, A, out, sign):
-    """out (3, 12) += sign * v^ A for A (3, 12)."""
-    for j in range(12):
-        a0, a1, a2 = A[0, j], A[1, j], A[2, j]
-        out[0, j] += sign * (v[1] * a2 - v[2] * a1)
-        out[1, j] += sign * (v[2] * a0 - v[0] * a2)
-        out[2, j] += sign * (v[0] * a1 - v[1] * a0)
+def kinematics(X, q, g0, n_el, L, Psi, Lm, st):
+    """Per element e (global g = g0 + e): Psi[g] = log(conj(q_a) q_b) (material,
+    |Psi| <= pi), midpoint frame Lm[g] = La exp(Psi/2), strains st[g] = (Gamma, K)."""
+    iL = 1.0 / L
+    for e in range(n_el):
+        g = g0 + e
+        a0, a1, a2, a3 = q[e, 0], q[e, 1], q[e, 2], q[e, 3]
+        b0, b1, b2, b3 = q[e + 1, 0], q[e + 1, 1], q[e + 1, 2], q[e + 1, 3]
+        # r = conj(qa) * qb
+        w = a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3
+        x = a0 * b1 - a1 * b0 - a2 * b3 + a3 * b2
+        y = a0 * b2 + a1 * b3 - a2 * b0 - a3 * b1
+        z = a0 * b3 - a1 * b2 + a2 * b1 - a3 * b0
+        if w < 0.0:
+            w, x, y, z = -w, -x, -y, -z
+        sn = math.sqrt(x * x + y * y + z * z)
+        if sn < 1e-8:
+            f = 2.0 / w * (1.0 - sn * sn / (3.0 * w * w))
+        else:
+            f = 2.0 * math.atan2(sn, w) / sn
+        Psi[g, 0] = f * x
+        Psi[g, 1] = f * y
+        Psi[g, 2] = f * z
+        # midpoint quaternion qa * sqrt(r), sqrt(r) = normalise(1 + w, x, y, z)
+        hw = 1.0 + w
+        nrm = 1.0 / math.sqrt(hw * hw + sn * sn)
+        rw, rx, ry, rz = hw * nrm, x * nrm, y * nrm, z * nrm
+        mw = a0 * rw - a1 * rx - a2 * ry - a3 * rz
+        mx = a0 * rx + a1 * rw + a2 * rz - a3 * ry
+        my = a0 * ry - a1 * rz + a2 * rw + a3 * rx
+        mz = a0 * rz + a1 * ry - a2 * rx + a3 * rw
+        Lm[g, 0, 0] = 1.0 - 2.0 * (my * my + mz * mz)
+        Lm[g, 0, 1] = 2.0 * (mx * my - mw * mz)
+        Lm[g, 0, 2] = 2.0 * (mx * mz + mw * my)
+        Lm[g, 1, 0] = 2.0 * (mx * my + mw * mz)
+        Lm[g, 1, 1] = 1.0 - 2.0 * (mx * mx + mz * mz)
+        Lm[g, 1, 2] = 2.0 * (my * mz - mw * mx)
+        Lm[g, 2, 0] = 2.0 * (mx * mz - mw * my)
+        Lm[g, 2, 1] = 2.0 * (my * mz + mw * mx)
+        Lm[g, 2, 2] = 1.0 - 2.0 * (mx * mx + my * my)
+        d0 = X[e + 1, 0] - X[e, 0]
+        d1 = X[e + 1, 1] - X[e, 1]
+        d2 = X[e + 1, 2] - X[e, 2]
+        for i in range(3):
+            st[g, i] = (Lm[g, 0, i] * d0 + Lm[g, 1, i] * d1 + Lm[g, 2, i] * d2) * iL
+            st[g, 3 + i] = Psi[g, i] * iL
+        st[g, 2] -= 1.0
+
+
+# work-matrix slots (3 x 12 each) of ``element_forces``
+_THM, _DDX, _DW, _DG, _DK, _DN, _DM, _DNS, _DMU, _DV, _DPS, _DVP, _T1, _T2 = range(14)
+N_WK = 14
 
 
 @njit(cache=True)
-def _mat_mul(M, A, out, sign):
-    """out (3, 12) += sign * M (3, 3) A (3, 12)."""
+def _hat_mul(v0, v1, v2, wk, ia, io, sign):
+    """wk[io] += sign * v^ wk[ia]."""
+    for j in range(12):
+        a0, a1, a2 = wk[ia, 0, j], wk[ia, 1, j], wk[ia, 2, j]
+        wk[io, 0, j] += sign * (v1 * a2 - v2 * a1)
+        wk[io, 1, j] += sign * (v2 * a0 - v0 * a2)
+        wk[io, 2, j] += sign * (v0 * a1 - v1 * a0)
+
+
+@njit(cache=True)
+def _lm_mul(Lm, g, wk, ia, io, sign):
+    """wk[io] += sign * Lm[g] wk[ia]."""
     for i in range(3):
         for j in range(12):
-            out[i, j] += sign * (M[i, 0] * A[0, j] + M[i, 1] * A[1, j] + M[i, 2] * A[2, j])
+            wk[io, i, j] += sign * (Lm[g, i, 0] * wk[ia, 0, j] + Lm[g, i, 1] * wk[ia, 1, j]
+                                    + Lm[g, i, 2] * wk[ia, 2, j])
 
 
 @njit(cache=True)
-def element_strains(xa, xb, qa, qb, L, Psi, qm, Lm, st):
-    """Strains st = (Gamma, K) of one element; fills Psi, qm, Lm."""
-    rel_rotvec_mid(qa, qb, Psi, qm)
-    quat_to_rot(qm, Lm)
-    dx0 = xb[0] - xa[0]
-    dx1 = xb[1] - xa[1]
-    dx2 = xb[2] - xa[2]
-    iL = 1.0 / L
-    for i in range(3):
-        st[i] = (Lm[0, i] * dx0 + Lm[1, i] * dx1 + Lm[2, i] * dx2) * iL
-        st[3 + i] = Psi[i] * iL
-    st[2] -= 1.0
-
-
-@njit(cache=True)
-def element_force_tangent(xa, xb, L, Psi, Lm, res, C, fe, Ke, want_K, wk, wv):
-    """Element force vector fe (12,) and tangent Ke (12, 12) from the section resultants
-    res = (n, m) (material) and tangent C (6, 6). Work: wk (14, 3, 12), wv (7, 3)."""
-    psi2 = Psi[0] * Psi[0] + Psi[1] * Psi[1] + Psi[2] * Psi[2]
-    ic, beta, t4 = jac_scalars(psi2)
-    dxv = wv[0]
-    ns = wv[1]
-    mu = wv[2]
-    hm = wv[3]
-    ps = wv[4]
-    v = wv[5]
-    vp = wv[6]
-    for i in range(3):
-        dxv[i] = xb[i] - xa[i]
-    pm = Psi[0] * res[3] + Psi[1] * res[4] + Psi[2] * res[5]
-    for i in range(3):
-        hm[i] = ic * res[3 + i] - beta * Psi[i] * pm        # H^-1 m
-    for i in range(3):
-        ns[i] = Lm[i, 0] * res[0] + Lm[i, 1] * res[1] + Lm[i, 2] * res[2]
-        mu[i] = Lm[i, 0] * hm[0] + Lm[i, 1] * hm[1] + Lm[i, 2] * hm[2]
-        ps[i] = Lm[i, 0] * Psi[0] + Lm[i, 1] * Psi[1] + Lm[i, 2] * Psi[2]
-    v[0] = ns[1] * dxv[2] - ns[2] * dxv[1]
-    v[1] = ns[2] * dxv[0] - ns[0] * dxv[2]
-    v[2] = ns[0] * dxv[1] - ns[1] * dxv[0]
-    vp[0] = v[1] * ps[2] - v[2] * ps[1]
-    vp[1] = v[2] * ps[0] - v[0] * ps[2]
-    vp[2] = v[0] * ps[1] - v[1] * ps[0]
-    for i in range(3):
-        fe[i] = -ns[i]
-        fe[6 + i] = ns[i]
-        fe[3 + i] = 0.5 * v[i] + 0.5 * t4 * vp[i] - mu[i]
-        fe[9 + i] = 0.5 * v[i] - 0.5 * t4 * vp[i] + mu[i]
-    if not want_K:
-        return
-    Dthm = wk[0]
-    Ddx = wk[1]
-    Dw = wk[2]
-    DG = wk[3]
-    DK = wk[4]
-    Dn = wk[5]
-    Dm = wk[6]
-    Dns = wk[7]
-    Dmu = wk[8]
-    Dv = wk[9]
-    Dps = wk[10]
-    Dvp = wk[11]
-    T1 = wk[12]
-    T2 = wk[13]
-    for k in range(14):
+def element_forces(X, g0, n_el, L, Psi, Lm, sres, Csec, res, Kd, Ku, Kl, want_K, wk):
+    """Add the element internal forces (and tangents) of elements g0.. to the rod's
+    residual res (n, 6) and block tangent (Kd, Ku, Kl), from the section resultants
+    sres[g] = (n, m) (material frame) and tangents Csec[g]. wk: work (N_WK, 3, 12)."""
+    for e in range(n_el):
+        g = g0 + e
+        P0, P1, P2 = Psi[g, 0], Psi[g, 1], Psi[g, 2]
+        ic, beta, t4 = jac_scalars(P0 * P0 + P1 * P1 + P2 * P2)
+        h = 0.5 * t4
+        dx0 = X[e + 1, 0] - X[e, 0]
+        dx1 = X[e + 1, 1] - X[e, 1]
+        dx2 = X[e + 1, 2] - X[e, 2]
+        pm = P0 * sres[g, 3] + P1 * sres[g, 4] + P2 * sres[g, 5]
+        hm0 = ic * sres[g, 3] - beta * P0 * pm              # H^-1 m
+        hm1 = ic * sres[g, 4] - beta * P1 * pm
+        hm2 = ic * sres[g, 5] - beta * P2 * pm
+        n0 = Lm[g, 0, 0] * sres[g, 0] + Lm[g, 0, 1] * sres[g, 1] + Lm[g, 0, 2] * sres[g, 2]
+        n1 = Lm[g, 1, 0] * sres[g, 0] + Lm[g, 1, 1] * sres[g, 1] + Lm[g, 1, 2] * sres[g, 2]
+        n2 = Lm[g, 2, 0] * sres[g, 0] + Lm[g, 2, 1] * sres[g, 1] + Lm[g, 2, 2] * sres[g, 2]
+        u0 = Lm[g, 0, 0] * hm0 + Lm[g, 0, 1] * hm1 + Lm[g, 0, 2] * hm2
+        u1 = Lm[g, 1, 0] * hm0 + Lm[g, 1, 1] * hm1 + Lm[g, 1, 2] * hm2
+        u2 = Lm[g, 2, 0] * hm0 + Lm[g, 2, 1] * hm1 + Lm[g, 2, 2] * hm2
+        p0 = Lm[g, 0, 0] * P0 + Lm[g, 0, 1] * P1 + Lm[g, 0, 2] * P2
+        p1 = Lm[g, 1, 0] * P0 + Lm[g, 1, 1] * P1 + Lm[g, 1, 2] * P2
+        p2 = Lm[g, 2, 0] * P0 + Lm[g, 2, 1] * P1 + Lm[g, 2, 2] * P2
+        v0 = n1 * dx2 - n2 * dx1
+        v1 = n2 * dx0 - n0 * dx2
+        v2 = n0 * dx1 - n1 * dx0
+        w0 = v1 * p2 - v2 * p1
+        w1 = v2 * p0 - v0 * p2
+        w2 = v0 * p1 - v1 * p0
+        res[e, 0] -= n0
+        res[e, 1] -= n1
+        res[e, 2] -= n2
+        res[e + 1, 0] += n0
+        res[e + 1, 1] += n1
+        res[e + 1, 2] += n2
+        res[e, 3] += 0.5 * v0 + h * w0 - u0
+        res[e, 4] += 0.5 * v1 + h * w1 - u1
+        res[e, 5] += 0.5 * v2 + h * w2 - u2
+        res[e + 1, 3] += 0.5 * v0 - h * w0 + u0
+        res[e + 1, 4] += 0.5 * v1 - h * w1 + u1
+        res[e + 1, 5] += 0.5 * v2 - h * w2 + u2
+        if not want_K:
+            continue
+        for k in range(N_WK):
+            for i in range(3):
+                for j in range(12):
+                    wk[k, i, j] = 0.0
+        iL = 1.0 / L
+        for i in range(3):
+            wk[_DDX, i, i] = -1.0
+            wk[_DDX, i, 6 + i] = 1.0
+            wk[_DW, i, 3 + i] = -1.0
+            wk[_DW, i, 9 + i] = 1.0
+            wk[_THM, i, 3 + i] = 0.5
+            wk[_THM, i, 9 + i] = 0.5
+        # dth_m: -(t4/2) ps^ (dth_b - dth_a): +h ps^ on a, -h ps^ on b
+        for blk in (3, 9):
+            sg = 1.0 if blk == 3 else -1.0
+            wk[_THM, 0, blk + 1] -= sg * h * p2
+            wk[_THM, 0, blk + 2] += sg * h * p1
+            wk[_THM, 1, blk + 0] += sg * h * p2
+            wk[_THM, 1, blk + 2] -= sg * h * p0
+            wk[_THM, 2, blk + 0] -= sg * h * p1
+            wk[_THM, 2, blk + 1] += sg * h * p0
+        # DG = L^-1 Lm^T (Ddx + dx^ Dthm)
         for i in range(3):
             for j in range(12):
-                wk[k, i, j] = 0.0
-    iL = 1.0 / L
-    for i in range(3):
-        Ddx[i, i] = -1.0
-        Ddx[i, 6 + i] = 1.0
-        Dw[i, 3 + i] = -1.0
-        Dw[i, 9 + i] = 1.0
-        Dthm[i, 3 + i] = 0.5
-        Dthm[i, 9 + i] = 0.5
-    # -(t4/2) ps^ (dth_b - dth_a): +(t4/2) ps^ on a, -(t4/2) ps^ on b
-    h = 0.5 * t4
-    for blk, sg in ((3, 1.0), (9, -1.0)):
-        Dthm[0, blk + 1] += -sg * h * ps[2]
-        Dthm[0, blk + 2] += sg * h * ps[1]
-        Dthm[1, blk + 0] += sg * h * ps[2]
-        Dthm[1, blk + 2] += -sg * h * ps[0]
-        Dthm[2, blk + 0] += -sg * h * ps[1]
-        Dthm[2, blk + 1] += sg * h * ps[0]
-    # DG = L^-1 Lm^T (Ddx + dx^ Dthm)
-    for i in range(3):
-        for j in range(12):
-            T1[i, j] = Ddx[i, j]
-    _hat_mul(dxv, Dthm, T1, 1.0)
-    for i in range(3):
-        for j in range(12):
-            DG[i, j] = (Lm[0, i] * T1[0, j] + Lm[1, i] * T1[1, j] + Lm[2, i] * T1[2, j]) * iL
-    # DK = L^-1 H^-1 Lm^T Dw ;  T2 = Lm^T Dw
-    for i in range(3):
-        for j in range(12):
-            T2[i, j] = Lm[0, i] * Dw[0, j] + Lm[1, i] * Dw[1, j] + Lm[2, i] * Dw[2, j]
-    for j in range(12):
-        pt = Psi[0] * T2[0, j] + Psi[1] * T2[1, j] + Psi[2] * T2[2, j]
+                wk[_T1, i, j] = wk[_DDX, i, j]
+        _hat_mul(dx0, dx1, dx2, wk, _THM, _T1, 1.0)
         for i in range(3):
-            DK[i, j] = (ic * T2[i, j] - beta * Psi[i] * pt) * iL
-    # Dn, Dm = C [DG; DK]
-    for i in range(3):
+            for j in range(12):
+                wk[_DG, i, j] = (Lm[g, 0, i] * wk[_T1, 0, j] + Lm[g, 1, i] * wk[_T1, 1, j]
+                                 + Lm[g, 2, i] * wk[_T1, 2, j]) * iL
+        # DK = L^-1 H^-1 Lm^T Dw  (Dw is +-I on the rotation columns)
         for j in range(12):
-            a = 0.0
-            b = 0.0
-            for k in range(3):
-                a += C[i, k] * DG[k, j] + C[i, 3 + k] * DK[k, j]
-                b += C[3 + i, k] * DG[k, j] + C[3 + i, 3 + k] * DK[k, j]
-            Dn[i, j] = a
-            Dm[i, j] = b
-    # Dns = -ns^ Dthm + Lm Dn
-    _hat_mul(ns, Dthm, Dns, -1.0)
-    _mat_mul(Lm, Dn, Dns, 1.0)
-    # Dmu = -mu^ Dthm + Lm H^-1 Dm
-    for j in range(12):
-        pt = Psi[0] * Dm[0, j] + Psi[1] * Dm[1, j] + Psi[2] * Dm[2, j]
+            if j < 3 or (6 <= j < 9):
+                continue
+            sgn = -1.0 if j < 6 else 1.0
+            col = j - 3 if j < 6 else j - 9
+            t0 = sgn * Lm[g, col, 0]
+            t1 = sgn * Lm[g, col, 1]
+            t2 = sgn * Lm[g, col, 2]
+            pt = P0 * t0 + P1 * t1 + P2 * t2
+            wk[_DK, 0, j] = (ic * t0 - beta * P0 * pt) * iL
+            wk[_DK, 1, j] = (ic * t1 - beta * P1 * pt) * iL
+            wk[_DK, 2, j] = (ic * t2 - beta * P2 * pt) * iL
+        # Dn, Dm = C [DG; DK]
         for i in range(3):
-            T1[i, j] = ic * Dm[i, j] - beta * Psi[i] * pt
-    _hat_mul(mu, Dthm, Dmu, -1.0)
-    _mat_mul(Lm, T1, Dmu, 1.0)
-    # Dv = -dx^ Dns + ns^ Ddx
-    _hat_mul(dxv, Dns, Dv, -1.0)
-    _hat_mul(ns, Ddx, Dv, 1.0)
-    # Dps = -ps^ Dthm + Lm L DK
-    _hat_mul(ps, Dthm, Dps, -1.0)
-    _mat_mul(Lm, DK, Dps, L)
-    # Dvp = -ps^ Dv + v^ Dps
-    _hat_mul(ps, Dv, Dvp, -1.0)
-    _hat_mul(v, Dps, Dvp, 1.0)
-    for i in range(3):
+            for j in range(12):
+                a = 0.0
+                b = 0.0
+                for k in range(3):
+                    a += Csec[g, i, k] * wk[_DG, k, j] + Csec[g, i, 3 + k] * wk[_DK, k, j]
+                    b += Csec[g, 3 + i, k] * wk[_DG, k, j] + Csec[g, 3 + i, 3 + k] * wk[_DK, k, j]
+                wk[_DN, i, j] = a
+                wk[_DM, i, j] = b
+        # Dns = -ns^ Dthm + Lm Dn
+        _hat_mul(n0, n1, n2, wk, _THM, _DNS, -1.0)
+        _lm_mul(Lm, g, wk, _DN, _DNS, 1.0)
+        # Dmu = -mu^ Dthm + Lm H^-1 Dm
         for j in range(12):
-            Ke[i, j] = -Dns[i, j]
-            Ke[6 + i, j] = Dns[i, j]
-            Ke[3 + i, j] = 0.5 * Dv[i, j] + h * Dvp[i, j] - Dmu[i, j]
-            Ke[9 + i, j] = 0.5 * Dv[i, j] - h * Dvp[i, j] + Dmu[i, j]
+            pt = P0 * wk[_DM, 0, j] + P1 * wk[_DM, 1, j] + P2 * wk[_DM, 2, j]
+            wk[_T2, 0, j] = ic * wk[_DM, 0, j] - beta * P0 * pt
+            wk[_T2, 1, j] = ic * wk[_DM, 1, j] - beta * P1 * pt
+            wk[_T2, 2, j] = ic * wk[_DM, 2, j] - beta * P2 * pt
+        _hat_mul(u0, u1, u2, wk, _THM, _DMU, -1.0)
+        _lm_mul(Lm, g, wk, _T2, _DMU, 1.0)
+        # Dv = -dx^ Dns + ns^ Ddx
+        _hat_mul(dx0, dx1, dx2, wk, _DNS, _DV, -1.0)
+        _hat_mul(n0, n1, n2, wk, _DDX, _DV, 1.0)
+        # Dps = -ps^ Dthm + L Lm DK
+        _hat_mul(p0, p1, p2, wk, _THM, _DPS, -1.0)
+        _lm_mul(Lm, g, wk, _DK, _DPS, L)
+        # Dvp = -ps^ Dv + v^ Dps
+        _hat_mul(p0, p1, p2, wk, _DV, _DVP, -1.0)
+        _hat_mul(v0, v1, v2, wk, _DPS, _DVP, 1.0)
+        for i in range(3):
+            for j in range(12):
+                kx = wk[_DNS, i, j]
+                kt = 0.5 * wk[_DV, i, j]
+                kp = h * wk[_DVP, i, j]
+                km = wk[_DMU, i, j]
+                if j < 6:
+                    Kd[e, i, j] -= kx
+                    Kl[e + 1, i, j] += kx
+                    Kd[e, 3 + i, j] += kt + kp - km
+                    Kl[e + 1, 3 + i, j] += kt - kp + km
+                else:
+                    Ku[e, i, j - 6] -= kx
+                    Kd[e + 1, i, j - 6] += kx
+                    Ku[e, 3 + i, j - 6] += kt + kp - km
+                    Kd[e + 1, 3 + i, j - 6] += kt - kp + km
 
 
 @njit(cache=True)
-def contact_node(x, kind, rad, c, a, kpen, dpen, f_out, K_out):
-    """Penalty contact of a node (tube radius included in ``rad``): adds the reaction
-    to f_out (3,) as a residual contribution (-force) and its derivative to K_out (3, 3).
-    Returns the normal force magnitude."""
-    d0 = x[0] - c[0]
-    d1 = x[1] - c[1]
-    d2 = x[2] - c[2]
-    if kind == 2:
-        s = d0 * a[0] + d1 * a[1] + d2 * a[2]
-        d0 -= s * a[0]
-        d1 -= s * a[1]
-        d2 -= s * a[2]
-    dist = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-    p = rad - dist
-    if p <= 0.0 or dist < 1e-12:
-        return 0.0
-    if p < dpen:
-        f = 0.5 * kpen * p * p / dpen
-        df = kpen * p / dpen
-    else:
-        f = kpen * (p - 0.5 * dpen)
-        df = kpen
-    nv = (d0 / dist, d1 / dist, d2 / dist)
-    for i in range(3):
-        f_out[i] -= f * nv[i]
-        for j in range(3):
-            Pij = (1.0 if i == j else 0.0)
-            if kind == 2:
-                Pij -= a[i] * a[j]
-            K_out[i, j] += df * nv[i] * nv[j] - f * (Pij - nv[i] * nv[j]) / dist
-    return f
+def contact(X, n, kind, rad, oc, oa, r, kpen, dpen, res, Kd, fc):
+    """Penalty contact of nodes 1..n-1 of rod r (tube radius included in ``rad``) with
+    the object (centre oc[r], axis oa[r]); adds the reaction to res (as -force) and
+    its derivative to Kd; fc[i] = normal force magnitude (N)."""
+    for i in range(1, n):
+        fc[i] = 0.0
+        d0 = X[i, 0] - oc[r, 0]
+        d1 = X[i, 1] - oc[r, 1]
+        d2 = X[i, 2] - oc[r, 2]
+        a0, a1, a2 = oa[r, 0], oa[r, 1], oa[r, 2]
+        if kind == 2:
+            s = d0 * a0 + d1 * a1 + d2 * a2
+            d0 -= s * a0
+            d1 -= s * a1
+            d2 -= s * a2
+        dist = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        p = rad - dist
+        if p <= 0.0 or dist < 1e-12:
+            continue
+        if p < dpen:
+            f = 0.5 * kpen * p * p / dpen
+            df = kpen * p / dpen
+        else:
+            f = kpen * (p - 0.5 * dpen)
+            df = kpen
+        fc[i] = f
+        nv0, nv1, nv2 = d0 / dist, d1 / dist, d2 / dist
+        res[i, 0] -= f * nv0
+        res[i, 1] -= f * nv1
+        res[i, 2] -= f * nv2
+        for a in range(3):
+            na = nv0 if a == 0 else (nv1 if a == 1 else nv2)
+            aa = a0 if a == 0 else (a1 if a == 1 else a2)
+            for b in range(3):
+                nb_ = nv0 if b == 0 else (nv1 if b == 1 else nv2)
+                ab = a0 if b == 0 else (a1 if b == 1 else a2)
+                Pab = 1.0 if a == b else 0.0
+                if kind == 2:
+                    Pab -= aa * ab
+                Kd[i, a, b] += df * na * nb_ - f * (Pab - na * nb_) / dist
 
 
 @njit(cache=True)
@@ -332,10 +358,15 @@ def assemble(X, q, fc, r0, n_el, Le, Floc,
              gp, P, Pu, gi0, gw, gxH, use_table,
              sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
              okind, orad, oc, oa, kpen, dpen,
-             res, Kd, Ku, Kl, want_K, Fref, Lref,
-             Psi, qm, Lm, st, sres, C, fe, Ke, wk, wv):
+             res, Kd, Ku, Kl, want_K, Fref, Lref, Psi, Lm, st, sres, Csec, wk):
     """Residual and block tangent of rod r0 (X (n, 3), q (n, 4)); see _planar.assemble."""
     n = n_el + 1
+    g0 = r0 * n_el
+    kinematics(X, q, g0, n_el, Le, Psi, Lm, st)
+    nbad = sections(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
+                    E_inf, decay, gE, Et, e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH,
+                    use_table, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
+                    g_b, g_t, hs_b, hs_t, sres, Csec)
     for i in range(n):
         for a in range(6):
             res[i, a] = 0.0
@@ -344,33 +375,11 @@ def assemble(X, q, fc, r0, n_el, Le, Floc,
                     Kd[i, a, b] = 0.0
                     Ku[i, a, b] = 0.0
                     Kl[i, a, b] = 0.0
-    nbad = 0
-    for e in range(n_el):
-        g = r0 * n_el + e
-        element_strains(X[e], X[e + 1], q[e], q[e + 1], Le, Psi, qm, Lm, st)
-        g_t[g, 0] = st[0]
-        g_t[g, 1] = st[1]
-        g_t[g, 2] = st[5]
-        nbad += section_3d(g, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
-                           E_inf, decay, gE, Et, e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH,
-                           use_table, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
-                           g_b, hs_b, hs_t, sres, C)
-        element_force_tangent(X[e], X[e + 1], Le, Psi, Lm, sres, C, fe, Ke, want_K, wk, wv)
-        for a in range(6):
-            res[e, a] += fe[a]
-            res[e + 1, a] += fe[6 + a]
-        if want_K:
-            for a in range(6):
-                for b in range(6):
-                    Kd[e, a, b] += Ke[a, b]
-                    Ku[e, a, b] += Ke[a, 6 + b]
-                    Kl[e + 1, a, b] += Ke[6 + a, b]
-                    Kd[e + 1, a, b] += Ke[6 + a, 6 + b]
+    element_forces(X, g0, n_el, Le, Psi, Lm, sres, Csec, res, Kd, Ku, Kl, want_K, wk)
     for a in range(3):
         res[n - 1, a] -= Floc[a]
     if okind > 0 and kpen > 0.0:
-        for i in range(1, n):
-            fc[i] = contact_node(X[i], okind, orad, oc, oa, kpen, dpen, res[i], Kd[i])
+        contact(X, n, okind, orad, oc, oa, r0, kpen, dpen, res, Kd, fc)
     rmax = 0.0
     r2 = 0.0
     for i in range(1, n):
@@ -391,8 +400,9 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
            gp, P, Pu, gi0, gw, gxH, use_table,
            sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
            okind, orad, oc, oa, res, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts,
-           Psi, qm, Lm, st, sres, C, fe, Ke, wk, wv):
-    """Newton from (Xb, qb); on success (Xit, qit) is the solution. (converged, iters)."""
+           Psi, Lm, st, sres, Csec, wk):
+    """Newton from (Xb, qb); on success (Xit, qit) is the solution. (converged, iters).
+    Same line search and stopping rules as ``_planar.newton``."""
     n = n_el + 1
     tol = opts[OP_TOL]
     max_it = int(opts[OP_MAXIT])
@@ -411,7 +421,7 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
                               h_t, gp, P, Pu, gi0, gw, gxH, use_table, sh_off, sh_cell, sh_As,
                               sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t, okind,
                               orad, oc, oa, kpen, dpen, res, Kd, Ku, Kl, True, Fref, Lref,
-                              Psi, qm, Lm, st, sres, C, fe, Ke, wk, wv)
+                              Psi, Lm, st, sres, Csec, wk)
     if nbad > 0:
         return False, 0
     for it in range(max_it):
@@ -430,15 +440,14 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
             for i in range(n):
                 for a in range(3):
                     Xtry[i, a] = Xit[i, a] + alpha * dx[i, a]
-                rotate_quat(qit[i], alpha * dx[i, 3], alpha * dx[i, 4], alpha * dx[i, 5],
-                            qtry[i])
+                rotate_quat(qit, i, alpha * dx[i, 3], alpha * dx[i, 4], alpha * dx[i, 5], qtry)
             nbad, rmax, r2 = assemble(Xtry, qtry, fc, r0, n_el, Le, Floc, pt_off, pt_x, pt_y,
                                       pt_ws, pt_wg, pt_cell, cell_zone, E_inf, decay, gE, Et,
                                       e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH, use_table,
                                       sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
                                       g_b, g_t, hs_b, hs_t, okind, orad, oc, oa, kpen, dpen,
                                       res, Kd, Ku, Kl, True, Fref, Lref,
-                                      Psi, qm, Lm, st, sres, C, fe, Ke, wk, wv)
+                                      Psi, Lm, st, sres, Csec, wk)
             if nbad == 0 and (r2 <= (1.0 - 1e-4 * alpha) * r2_old
                               or rmax <= tol or (rmax_old < 1e3 * tol and rmax < 1e3 * tol)):
                 accepted = True
@@ -512,16 +521,12 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_
     Cp = np.empty((n, 6, 6))
     dp = np.empty((n, 6))
     Floc = np.empty(3)
-    Psi = np.empty(3)
-    qm = np.empty(4)
-    Lm = np.empty((3, 3))
-    st = np.empty(6)
-    sres = np.empty(6)
-    C = np.empty((6, 6))
-    fe = np.empty(12)
-    Ke = np.empty((12, 12))
-    wk = np.empty((14, 3, 12))
-    wv = np.empty((7, 3))
+    Psi = np.empty((n_g, 3))
+    Lm = np.empty((n_g, 3, 3))
+    st = np.empty((n_g, 6))
+    sres = np.empty((n_g, 6))
+    Csec = np.empty((n_g, 6, 6))
+    wk = np.empty((N_WK, 3, 12))
     equil = opts[OP_EQUIL] != 0.0
     use_table = opts[OP_TABLE] != 0.0
     tau_T = opts[OP_TAUT]
@@ -587,9 +592,9 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_
                                 E_inf, decay, gE, Et, e_s, h_s, e_t, h_t,
                                 gp, P, Pu, gi0, gw, gxH, use_table,
                                 sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
-                                g_s, g_t, hs_s, hs_t, okind, orad, oc[r], oa[r],
+                                g_s, g_t, hs_s, hs_t, okind, orad, oc, oa,
                                 res, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts,
-                                Psi, qm, Lm, st, sres, C, fe, Ke, wk, wv)
+                                Psi, Lm, st, sres, Csec, wk)
                 it_total += it
                 if not ok:
                     all_ok = False

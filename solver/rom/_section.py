@@ -1,15 +1,14 @@
 """Fibre-section kernels of the ROM rod (numba, plain arrays, outputs preallocated).
 
 Section strains (material frame of the section; x, y fibre coordinates relative to
-the rod axis, z along the rod):
-    3D:      (Gx, Gy, eps, Kx, Ky, Kz)  shear, shear, axial; curvatures about x, y, z
-    planar:  (eps, gam, kap)            axial, in-plane shear, curvature
-Fibre axial strain (plane sections):
-    3D:      e_f = eps - Ky x + Kx y
-    planar:  e_f = eps - kap u           (u = in-plane fibre coordinate)
+the rod axis, z along the rod): st = (Gx, Gy, eps, Kx, Ky, Kz), shears, axial strain,
+curvatures about x, y, z. Fibre axial strain (plane sections):
+    e_f = eps - Ky x + Kx y
 so a positive Ky (rotation about +y turning the tangent toward +x) shortens fibres at
 +x, and a positive Kx (tangent turning toward -y) stretches fibres at +y. Resultants
-are work conjugates: N = sum s w, Mx = sum s y w, My = -sum s x w (3D), M = -sum s u w.
+are work conjugates: res = (Qx, Qy, N, Mx, My, T), N = sum s w, Mx = sum s y w,
+My = -sum s x w. The planar kernel uses the same kernel with x = u (the in-plane fibre
+coordinate), y = 0: its (eps, gam, kap) are (eps, Gx, Ky) and M = My.
 
 Each fibre point carries two weights: ``ws`` for the SMP wall and ``wg`` for the gel.
 The compact rule (see ``section.py``) puts wall points on the whole outer cell with
@@ -31,7 +30,8 @@ from numba import njit
 
 from ..materials._smp_kernels import g_factor, log10_shift
 from ..materials.gel_params import MOLAR_TO_X
-from ._gel_fiber import GP_DPH, GP_PH0, gel_confined_stress, ph_weights
+from ._gel_fiber import (GP_DPH, GP_DU, GP_G, GP_ILAM0, GP_ILAM03, GP_LNLAM03, GP_PH0, GP_U0,
+                         gel_exact_stress, ph_weights)
 
 # SMP parameter pack layout
 SP_EINF, SP_TG, SP_C1, SP_C2, SP_NU = 0, 1, 2, 3, 4
@@ -89,172 +89,151 @@ def cell_gel_weights(pH_cell, gp, n_pH, i0, w, xH):
 
 
 @njit(cache=True)
-def _smp_point(p, e, E_inf, z, decay, gE, e_old, h_old, e_new, h_new):
-    s = E_inf * e
-    de = e - e_old[p]
-    for b in range(decay.shape[1]):
-        hb = decay[z, b] * h_old[p, b] + gE[z, b] * de
-        h_new[p, b] = hb
-        s += hb
-    e_new[p] = e
-    return s
+def sections(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
+             E_inf, decay, gE, Et, e_old, h_old, e_new, h_new,
+             gp, P, Pu, gi0, gw, gxH, use_table,
+             sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_old, g_new,
+             hs_old, hs_new, res, C):
+    """Sections of elements g0 .. g0 + n_el - 1 at strains st[g] (6,).
 
-
-@njit(cache=True)
-def section_planar(g, eps, gam, kap, pt_off, pt_u, pt_ws, pt_wg, pt_cell, cell_zone,
-                   E_inf, decay, gE, Et, e_old, h_old, e_new, h_new,
-                   gp, P, Pu, gi0, gw, gxH, use_table,
-                   sh_off, sh_cell, sh_As, sh_Ag, Gfac, Ggel, g_old, hs_old, hs_new, out):
-    """Planar section g at strains (eps, gam, kap).
-
-    out[0:3] = (N, Q, M); out[3:7] = (C_ee, C_ek, C_kk, C_gg). Returns the number of
-    bad gel points (J <= 1 or non-positive stretch) plus fibres with |e_f| > 0.9.
+    Writes res[g] (6,), the tangent C[g] (6, 6), the trial SMP state (e_new, h_new) of
+    their fibre points and the trial shear state (g_new, hs_new). Returns the number of
+    bad points: gel J <= 1 or stretch <= 0, or a fibre strain |e_f| >= 0.9.
+    One call per rod and assembly: the hot loop holds no calls with array arguments
+    (each such call costs ~10 ns per array in reference counting).
     """
-    N = 0.0
-    M = 0.0
-    Cee = 0.0
-    Cek = 0.0
-    Ckk = 0.0
+    nb = decay.shape[1]
+    G = gp[GP_G]
+    il0 = gp[GP_ILAM0]
+    il03 = gp[GP_ILAM03]
+    lnl03 = gp[GP_LNLAM03]
+    u0 = gp[GP_U0]
+    du = gp[GP_DU]
+    n_u = P.shape[1]
     nbad = 0
-    for p in range(pt_off[g], pt_off[g + 1]):
-        u = pt_u[p]
-        e = eps - kap * u
-        if not (abs(e) < 0.9):
-            nbad += 1
-        c = pt_cell[p]
-        s = 0.0
-        k = 0.0
-        ws = pt_ws[p]
-        if ws != 0.0:
-            z = cell_zone[c]
-            s = ws * _smp_point(p, e, E_inf, z, decay, gE, e_old, h_old, e_new, h_new)
-            k = ws * Et[z]
-        wg = pt_wg[p]
-        if wg != 0.0:
-            sg, dsg, bad = gel_confined_stress(1.0 + e, gp, gi0[c], gw[c], gxH[c], P, Pu,
-                                               use_table)
-            if bad:
+    for g in range(g0, g0 + n_el):
+        eps = st[g, 2]
+        Kx = st[g, 3]
+        Ky = st[g, 4]
+        N = 0.0
+        Mx = 0.0
+        My = 0.0
+        k00 = 0.0
+        k0x = 0.0
+        k0y = 0.0
+        kxx = 0.0
+        kxy = 0.0
+        kyy = 0.0
+        for p in range(pt_off[g], pt_off[g + 1]):
+            x = pt_x[p]
+            y = pt_y[p]
+            e = eps - Ky * x + Kx * y
+            if not (abs(e) < 0.9):
                 nbad += 1
-            s += wg * sg
-            k += wg * dsg
-        N += s
-        M -= s * u
-        Cee += k
-        Cek -= k * u
-        Ckk += k * u * u
-    Q = 0.0
-    Cgg = 0.0
-    dg = gam - g_old[g, 0]
-    for q in range(sh_off[g], sh_off[g + 1]):
-        z = cell_zone[sh_cell[q]]
-        t = E_inf * gam
-        for b in range(decay.shape[1]):
-            hb = decay[z, b] * hs_old[q, 0, b] + gE[z, b] * dg
-            hs_new[q, 0, b] = hb
-            t += hb
-        A = sh_As[q] * Gfac
-        Q += A * t + sh_Ag[q] * Ggel * gam
-        Cgg += A * Et[z] + sh_Ag[q] * Ggel
-    out[0] = N
-    out[1] = Q
-    out[2] = M
-    out[3] = Cee
-    out[4] = Cek
-    out[5] = Ckk
-    out[6] = Cgg
-    return nbad
-
-
-@njit(cache=True)
-def section_3d(g, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
-               E_inf, decay, gE, Et, e_old, h_old, e_new, h_new,
-               gp, P, Pu, gi0, gw, gxH, use_table,
-               sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_old, hs_old, hs_new,
-               res, C):
-    """3D section g at strains st = (Gx, Gy, eps, Kx, Ky, Kz).
-
-    res (6,) = (Qx, Qy, N, Mx, My, T); C (6, 6) the section tangent d res / d st.
-    Returns the bad-point count as ``section_planar``.
-    """
-    eps = st[2]
-    Kx = st[3]
-    Ky = st[4]
-    for i in range(6):
-        res[i] = 0.0
-        for j in range(6):
-            C[i, j] = 0.0
-    N = 0.0
-    Mx = 0.0
-    My = 0.0
-    k00 = 0.0
-    k0x = 0.0
-    k0y = 0.0
-    kxx = 0.0
-    kxy = 0.0
-    kyy = 0.0
-    nbad = 0
-    for p in range(pt_off[g], pt_off[g + 1]):
-        x = pt_x[p]
-        y = pt_y[p]
-        e = eps - Ky * x + Kx * y
-        if not (abs(e) < 0.9):
-            nbad += 1
-        c = pt_cell[p]
-        s = 0.0
-        k = 0.0
-        ws = pt_ws[p]
-        if ws != 0.0:
-            z = cell_zone[c]
-            s = ws * _smp_point(p, e, E_inf, z, decay, gE, e_old, h_old, e_new, h_new)
-            k = ws * Et[z]
-        wg = pt_wg[p]
-        if wg != 0.0:
-            sg, dsg, bad = gel_confined_stress(1.0 + e, gp, gi0[c], gw[c], gxH[c], P, Pu,
-                                               use_table)
-            if bad:
-                nbad += 1
-            s += wg * sg
-            k += wg * dsg
-        N += s
-        Mx += s * y
-        My -= s * x
-        # d e / d(eps, Kx, Ky) = (1, y, -x)
-        k00 += k
-        k0x += k * y
-        k0y -= k * x
-        kxx += k * y * y
-        kxy -= k * x * y
-        kyy += k * x * x
-    res[2] = N
-    res[3] = Mx
-    res[4] = My
-    C[2, 2] = k00
-    C[2, 3] = k0x
-    C[3, 2] = k0x
-    C[2, 4] = k0y
-    C[4, 2] = k0y
-    C[3, 3] = kxx
-    C[3, 4] = kxy
-    C[4, 3] = kxy
-    C[4, 4] = kyy
-    # shear (Gx, Gy) and torsion (Kz): components 0, 1, 2 of the shear state
-    for q in range(sh_off[g], sh_off[g + 1]):
-        z = cell_zone[sh_cell[q]]
-        for m in range(3):
-            sidx = m if m < 2 else 5
-            gm = st[sidx]
-            t = E_inf * gm
-            dg = gm - g_old[g, m]
-            for b in range(decay.shape[1]):
-                hb = decay[z, b] * hs_old[q, m, b] + gE[z, b] * dg
-                hs_new[q, m, b] = hb
-                t += hb
-            if m < 2:
-                A = sh_As[q] * Gfac
-                Ag = sh_Ag[q] * Ggel
-            else:
-                A = sh_Jw[q] * Gfac
-                Ag = sh_Jg[q] * Ggel
-            res[sidx] += A * t + Ag * gm
-            C[sidx, sidx] += A * Et[z] + Ag
+            c = pt_cell[p]
+            s = 0.0
+            k = 0.0
+            ws = pt_ws[p]
+            if ws != 0.0:
+                z = cell_zone[c]
+                sm = E_inf * e
+                de = e - e_old[p]
+                for b in range(nb):
+                    hb = decay[z, b] * h_old[p, b] + gE[z, b] * de
+                    h_new[p, b] = hb
+                    sm += hb
+                e_new[p] = e
+                s = ws * sm
+                k = ws * Et[z]
+            wg = pt_wg[p]
+            if wg != 0.0:
+                lam = 1.0 + e
+                ok = False
+                if use_table and lam > 1e-6:
+                    u = lnl03 + math.log(lam)
+                    t = (u - u0) / du
+                    if t >= 0.0 and t < n_u - 1:
+                        j = int(t)
+                        r = t - j
+                        r2 = r * r
+                        r3 = r2 * r
+                        h00 = 2.0 * r3 - 3.0 * r2 + 1.0
+                        h10 = (r3 - 2.0 * r2 + r) * du
+                        h01 = 1.0 - h00
+                        h11 = (r3 - r2) * du
+                        d00 = (6.0 * r2 - 6.0 * r) / du
+                        d10 = 3.0 * r2 - 4.0 * r + 1.0
+                        d11 = 3.0 * r2 - 2.0 * r
+                        Pi = 0.0
+                        Piu = 0.0
+                        i0 = gi0[c]
+                        for m in range(4):
+                            wm = gw[c, m]
+                            if wm != 0.0:
+                                i = i0 + m
+                                a0 = P[i, j]
+                                a1 = Pu[i, j]
+                                b0 = P[i, j + 1]
+                                b1 = Pu[i, j + 1]
+                                Pi += wm * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
+                                Piu += wm * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
+                        il = 1.0 / lam
+                        sg = G * (lam * il0 - il03 * il) - Pi
+                        dsg = G * (il0 + il03 * il * il) - Piu * il
+                        ok = True
+                if not ok:
+                    sg, dsg, bad = gel_exact_stress(lam, gp, gxH[c])
+                    if bad:
+                        nbad += 1
+                s += wg * sg
+                k += wg * dsg
+            N += s
+            Mx += s * y
+            My -= s * x
+            # d e / d(eps, Kx, Ky) = (1, y, -x)
+            k00 += k
+            k0x += k * y
+            k0y -= k * x
+            kxx += k * y * y
+            kxy -= k * x * y
+            kyy += k * x * x
+        for i in range(6):
+            res[g, i] = 0.0
+            for j in range(6):
+                C[g, i, j] = 0.0
+        res[g, 2] = N
+        res[g, 3] = Mx
+        res[g, 4] = My
+        C[g, 2, 2] = k00
+        C[g, 2, 3] = k0x
+        C[g, 3, 2] = k0x
+        C[g, 2, 4] = k0y
+        C[g, 4, 2] = k0y
+        C[g, 3, 3] = kxx
+        C[g, 3, 4] = kxy
+        C[g, 4, 3] = kxy
+        C[g, 4, 4] = kyy
+        # shear (Gx, Gy) and torsion (Kz): components 0, 1, 2 of the shear state
+        g_new[g, 0] = st[g, 0]
+        g_new[g, 1] = st[g, 1]
+        g_new[g, 2] = st[g, 5]
+        for q in range(sh_off[g], sh_off[g + 1]):
+            z = cell_zone[sh_cell[q]]
+            for m in range(3):
+                sidx = m if m < 2 else 5
+                gm = st[g, sidx]
+                t = E_inf * gm
+                dg = gm - g_old[g, m]
+                for b in range(nb):
+                    hb = decay[z, b] * hs_old[q, m, b] + gE[z, b] * dg
+                    hs_new[q, m, b] = hb
+                    t += hb
+                if m < 2:
+                    A = sh_As[q] * Gfac
+                    Ag = sh_Ag[q] * Ggel
+                else:
+                    A = sh_Jw[q] * Gfac
+                    Ag = sh_Jg[q] * Ggel
+                res[g, sidx] += A * t + Ag * gm
+                C[g, sidx, sidx] += A * Et[z] + Ag
     return nbad

@@ -150,6 +150,7 @@ class RomModel:
         self.opts[_planar.OP_DPEN] = check_scalar("penalty_onset_mm", penalty_onset_mm, 0.0,
                                                   100.0, lo_open=True)
         self.iu = 0 if s.plane == "xz" else 1
+        self._y0 = np.zeros(s.n_pts)
         self._setup_contact()
         self._alloc()
         self.reset()
@@ -250,8 +251,9 @@ class RomModel:
         if self.kernel == "planar":
             _planar.batch_step(self._Q, self._e, self._h, self._g, self._hs, self._pH, self._T,
                                self._F, self._t, pH, T, dt, F, act, s.n_el, s.Le, self.iu,
-                               s.pt_off, s.pt_u, s.pt_ws, s.pt_wg, s.pt_cell, s.sh_off,
-                               s.sh_cell, s.sh_As, s.sh_Ag, s.cell_zone, self.cell_tau,
+                               s.pt_off, s.pt_u, self._y0, s.pt_ws, s.pt_wg, s.pt_cell,
+                               s.sh_off, s.sh_cell, s.sh_As, s.sh_Ag, s.sh_Jw, s.sh_Jg,
+                               s.cell_zone, self.cell_tau,
                                self.gp, self.P, self.Pu, self.lnJ, self.sp, self.pE,
                                self.ptau, self.opts, conv, iters, nsub)
         else:

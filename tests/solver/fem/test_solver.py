@@ -22,7 +22,7 @@ from solver.materials.gel import GelLaw, ph_to_x
 TOL = 1e-9
 
 
-def _one(X, H, mat, element="hex8i", **kw):
+def _one(X, H, mat, element="auto", **kw):
     return FEMSolver(X, H, np.zeros(len(H), int), {0: mat}, element=element, **kw)
 
 
@@ -42,7 +42,8 @@ def test_element_tangent_matches_finite_differences(nenh, law):
         mat.h_old[:] = 0.5 * rng.standard_normal(mat.h_old.shape)
     ctx = MaterialContext(np.full(8, 5.0), np.full(8, 340.0), np.full(8, 330.0), dt=30.0)
     dNdX, wdet, G = np.zeros((1, 8, 8, 3)), np.zeros((1, 8)), np.zeros((1, 8, 3, 3))
-    assert _hex8.precompute_geometry(X, H, _hex8.GAUSS_POINTS, _hex8.GAUSS_WEIGHTS, nenh,
+    ne = np.array([nenh])
+    assert _hex8.precompute_geometry(X, H, _hex8.GAUSS_POINTS, _hex8.GAUSS_WEIGHTS, ne,
                                      dNdX, wdet, G) == 0
     nen = 8 + nenh
     nd = 3 * nen
@@ -51,7 +52,7 @@ def test_element_tangent_matches_finite_differences(nenh, law):
         a = np.zeros((1, 3, 3))
         a[0].flat[:3 * nenh] = q[24:]
         F = np.zeros((1, 8, 3, 3))
-        _hex8.deformation_gradients(q[:24].reshape(8, 3), a, H, dNdX, G, nenh, F)
+        _hex8.deformation_gradients(q[:24].reshape(8, 3), a, H, dNdX, G, ne, F)
         S, D, nb = mat.evaluate(F.reshape(-1, 3, 3), ctx)
         assert nb == 0
         Ke, fe = np.zeros((nd, nd)), np.zeros(nd)
@@ -85,9 +86,9 @@ def test_condensed_global_tangent_matches_finite_differences(element):
 
     def equilibrated(U):
         a = np.zeros_like(sol.alpha)
-        for _ in range(8 if sol.nenh else 0):      # Newton on r_a(U, alpha) = 0
+        for _ in range(8 if sol.has_modes else 0):      # Newton on r_a(U, alpha) = 0
             sol._evaluate(U, a, ctxs, duc)
-            _hex8.update_modes(a.copy(), 1.0, duc, sol.hexes, sol._Hc, sol._hc, sol.nenh, a)
+            _hex8.update_modes(a.copy(), 1.0, duc, sol.hexes, sol._Hc, sol._hc, sol._nenh, a)
         sol._evaluate(U, a, ctxs, duc)
         assert np.abs(sol._ra).max() <= 1e-12 * np.abs(sol._fint).max()
         return sol._fint.copy()
