@@ -1,0 +1,134 @@
+"""``simulate_fem``: run a scene's protocol through the full 3D FEM -> ``Result``.
+
+Model: the scene's cells meshed as conforming O-grid hexes (``mesh.build_block_mesh``),
+gel regions with the Marcombe law on their swollen pH-``ref_pH`` reference, SMP walls
+with the Prony/WLF law (history per Gauss point), the whole base face (z = 0, gel and
+wall) clamped, the top face free. A scene tip force is spread evenly over the
+top-face nodes. Each protocol step is one ``FEMSolver.solve_step`` (pH, T and loads
+ramped linearly over the step, automatic cut-back).
+
+Post-processing, shared with the ROM's definitions: the centerline point of layer
+interface j is the area-weighted centroid of the deformed interface section (plane
+z = j h of the reference); the tip tangent is the unit normal of the deformed top
+face (area-weighted average of its quad normals).
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .._validate import check_choice, check_scalar
+from ..materials.smp_params import get_smp_preset
+from ..result import Result, tip_angle_deg
+from ..scenes.protocol import Protocol
+from ..scenes.scene import Scene
+from .materials import GelAdapter, SMPAdapter
+from .mesh import build_block_mesh
+from .solver import FEMSolver
+
+
+def scene_mesh(scene: Scene, mesh_size_mm: float, **counts):
+    cells = [dict(column=c.column, layer=c.layer, d_bottom_mm=c.d_bottom_mm,
+                  d_top_mm=c.d_top_mm, offset_bottom_mm=c.offset_bottom_mm,
+                  offset_top_mm=c.offset_top_mm) for c in scene.cells]
+    return build_block_mesh(cells, mesh_size_mm=mesh_size_mm, outer=scene.outer,
+                            D_mm=scene.D_mm, h_mm=scene.h_mm, **counts)
+
+
+def build_solver(scene: Scene, mesh, *, T0_K: float, element="auto", linear_solver="auto"):
+    mats = {0: GelAdapter(scene.gel, ref_pH=scene.ref_pH),
+            1: SMPAdapter.from_params(get_smp_preset(scene.smp))}
+    sol = FEMSolver.from_mesh(mesh, mats, element=element, linear_solver=linear_solver,
+                              T0=T0_K)
+    sol.add_dirichlet("base", mesh.bottom)
+    return sol
+
+
+def _face_quads(mesh, z0):
+    """Quads (k, 4) of element faces lying in the reference plane z = z0."""
+    X = mesh.nodes
+    tol = 1e-9 * max(1.0, mesh.h_mm)
+    H = mesh.hexes
+    out = []
+    for face in ((0, 1, 2, 3), (4, 5, 6, 7)):
+        q = H[:, face]
+        on = np.all(np.abs(X[q, 2] - z0) <= tol, axis=1)
+        out.append(q[on])
+    q = np.concatenate(out)
+    # a shared interior face appears twice (element below and above): keep one
+    key = np.sort(q, axis=1)
+    _, first = np.unique(key, axis=0, return_index=True)
+    return q[np.sort(first)]
+
+
+def section_centroid(x, quads):
+    """Area-weighted centroid and area-weighted unit normal of a deformed quad set."""
+    p = x[quads]                                   # (k, 4, 3)
+    n = 0.5 * np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])   # area vectors
+    a = np.linalg.norm(n, axis=1)
+    c = (p.mean(axis=1) * a[:, None]).sum(0) / a.sum()
+    nrm = n.sum(0)
+    return c, nrm / np.linalg.norm(nrm)
+
+
+def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
+                 element="auto", linear_solver: str = "auto", vtu_dir=None,
+                 max_cuts: int = 10, verbose: bool = False, **mesh_counts) -> Result:
+    """Full-model run of ``protocol`` on ``scene``; see the module docstring."""
+    check_scalar("mesh_size_mm", mesh_size_mm, 0.05, 50.0)
+    if scene.fingers:
+        raise ValueError("simulate_fem: gripper scenes are ROM-only (model='rom'); the full "
+                         "model covers units and blocks")
+    t0 = time.perf_counter()
+    mesh = scene_mesh(scene, mesh_size_mm, **mesh_counts)
+    nz = scene.n_zones
+    zc = scene.zone_of_cell()
+    T0 = float(protocol.steps[0].T_per_zone(nz)[0])
+    sol = build_solver(scene, mesh, T0_K=T0, element=element, linear_solver=linear_solver)
+    planes = [_face_quads(mesh, j * scene.h_mm) for j in range(scene.Lv + 1)]
+    top = mesh.top
+    hist = {k: [] for k in ("time_s", "pH", "T_K", "bending_angle_deg", "tip_position_mm",
+                            "converged", "iterations", "wall_time_s")}
+    converged, message = True, ""
+    vtu = Path(vtu_dir) if vtu_dir is not None else None
+    if vtu is not None:
+        vtu.mkdir(parents=True, exist_ok=True)
+        sol.write_vtu(str(vtu / "step_000.vtu"))
+    tnow = 0.0
+    for k, step in enumerate(protocol.steps, start=1):
+        pH_c = step.pH_per_zone(nz)[zc]
+        T_c = step.T_per_zone(nz)[zc]
+        F = scene.tip_force_N if step.tip_force_N is None else step.tip_force_N
+        loads = np.zeros((mesh.n_nodes, 3))
+        loads[top] = np.asarray(F, dtype=float) / len(top)
+        st = sol.solve_step(pH_cell=pH_c, T_cell=T_c, dt=step.duration_s, loads=loads,
+                            max_cuts=max_cuts, verbose=verbose)
+        if not st.converged:
+            converged = False
+            message = f"step {k} did not converge: {st.message}"
+            break
+        tnow += step.duration_s
+        x = sol.deformed_nodes()
+        c_tip, n_tip = section_centroid(x, planes[-1])
+        hist["time_s"].append(tnow)
+        hist["pH"].append(step.pH_per_zone(nz))
+        hist["T_K"].append(step.T_per_zone(nz))
+        hist["bending_angle_deg"].append(tip_angle_deg(n_tip))
+        hist["tip_position_mm"].append(c_tip)
+        hist["converged"].append(True)
+        hist["iterations"].append(st.iterations)
+        hist["wall_time_s"].append(st.wall_time_s)
+        if vtu is not None:
+            sol.write_vtu(str(vtu / f"step_{k:03d}.vtu"))
+    x = sol.deformed_nodes()
+    cl = np.array([section_centroid(x, q)[0] for q in planes])
+    c_tip, n_tip = section_centroid(x, planes[-1])
+    return Result(model="fem", bending_angle_deg=tip_angle_deg(n_tip), tip_position_mm=c_tip,
+                  centerline_mm=cl, wall_time_s=time.perf_counter() - t0, converged=converged,
+                  message=message, history={k: np.array(v) for k, v in hist.items()},
+                  extras={"n_nodes": mesh.n_nodes, "n_elements": mesh.n_elements,
+                          "n_dofs": 3 * mesh.n_nodes, "mesh_size_mm": mesh_size_mm,
+                          "tip_tangent": n_tip})
