@@ -14,8 +14,16 @@ to ~1e-5). Two bending problems on the same meshes for every element:
    (1/pi - 1/4) P R^3 / EI.
 
 Columns: our hex8 (2x2x2 Gauss), our hex8i (incompatible modes), scikit-fem
-ElementHex1 (same space as hex8) and ElementHex2 on the same mesh. Writes
-experiments/results/fem_locking_study.json.
+ElementHex1 (same space as hex8) and ElementHex2 on the same mesh.
+
+3. Stability of the gel element: one unit (gel d = 17 mm tied in a 20 mm ring,
+   10 mm high, solver.fem.mesh.build_unit_mesh at 2 mm), SVK ring on a frictionless
+   base (wall bottom u_z = 0), gel free on top and bottom, pH 2 -> 4 -> 5 -> 6 -> 8,
+   with the gel meshed in hex8 (the default) or hex8i: Newton iterations, cuts,
+   negative pivots of the final tangent and the gel's mean axial strain
+   (mean u_z of the gel top minus gel bottom face nodes over 10 mm).
+
+Writes experiments/results/fem_locking_study.json.
 """
 from __future__ import annotations
 
@@ -74,6 +82,32 @@ def ring(nr, nth, nz, t=1.0, Rm=9.5, Hh=2.0, P=1e-3):
     return [v / ref for v in vals] + [ref / thin]
 
 
+def confined_gel_unit(gel_element, E_ring, mesh_size_mm=2.0):
+    from solver.fem.materials import GelAdapter
+    from solver.fem.mesh import build_unit_mesh
+    m = build_unit_mesh(17.0, mesh_size_mm=mesh_size_mm)
+    X = m.nodes
+    sol = FEMSolver.from_mesh(m, {0: GelAdapter(ref_pH=2.0), 1: SVKAdapter(E_ring, 0.35)},
+                              element={0: gel_element, 1: "hex8i"})
+    wall_nodes = np.unique(m.hexes[m.region == 1])
+    bot = m.bottom
+    c = bot[np.argmin(np.linalg.norm(X[bot, :2], axis=1))]
+    xa = bot[np.argmax(X[bot, 0] * (np.abs(X[bot, 1]) < 1e-6))]
+    sol.add_dirichlet("plate", np.intersect1d(bot, wall_nodes), (2,))
+    sol.add_dirichlet("A", [c], (0, 1))
+    sol.add_dirichlet("B", [xa], (1,))
+    its = cuts = 0
+    for pH in (4.0, 5.0, 6.0, 8.0):
+        st = sol.solve_step(pH=pH)
+        its += st.iterations
+        cuts += st.n_cuts
+        if not st.converged:
+            break
+    strain = (sol.U[m.gel_surface_top, 2].mean() - sol.U[m.gel_surface_bottom, 2].mean()) / 10.0
+    return dict(converged=st.converged, iterations=its, cuts=cuts,
+                negative_pivots=st.negative_pivots, gel_axial_strain=float(strain))
+
+
 def main():
     out = {"cantilever": [], "ring": []}
     print("Cantilever L = 20 mm, 1 x 1 mm; tip deflection / Timoshenko beam")
@@ -97,6 +131,16 @@ def main():
         print(f"{t:>5.1f} {nr:>4}x{nth}x{nz:<5} {cell:>8.2f} " +
               " ".join(f"{v:7.3f}" for v in r[:4]) + f" {r[4]:9.3f}")
         out["ring"].append(dict(t=t, mesh=[nr, nth, nz], ratios=r))
+    print("\nGel d = 17 mm in a 20 mm SVK ring (mesh 2 mm), pH 2 -> 8 in 4 steps: gel element")
+    print(f"{'E ring':>7} {'gel el':>6} {'conv':>5} {'iters':>5} {'cuts':>4} {'neg.piv':>7} "
+          f"{'gel axial strain':>16}")
+    out["confined_gel"] = []
+    for E_ring in (1.0, 10.0, 100.0):
+        for gel_el in ("hex8", "hex8i"):
+            r = confined_gel_unit(gel_el, E_ring)
+            print(f"{E_ring:>7g} {gel_el:>6} {str(r['converged']):>5} {r['iterations']:>5} "
+                  f"{r['cuts']:>4} {r['negative_pivots']!s:>7} {r['gel_axial_strain']:>16.4f}")
+            out["confined_gel"].append(dict(E_ring=E_ring, gel_element=gel_el, **r))
     os.makedirs("experiments/results", exist_ok=True)
     with open("experiments/results/fem_locking_study.json", "w") as fh:
         json.dump(out, fh, indent=1)

@@ -39,17 +39,32 @@ elastic, E = 1000 MPa, small load; ratio = computed / reference):
       0.5     1 x 48           0.64                0.831  1.000
       2.0     2 x 24 (x2 z)    0.59                0.951  0.991
 
-Plain hex8 with one or two cells across a 0.5-2 mm SMP wall is 1.2-7x too stiff in
-bending unless its cells are much shorter than the wall is thick; hex8i is within
-1 % (3 % at cell aspect 4) on the same meshes, as good as 27-node hexes at 1/8 of
-the unknowns. F-bar would only cure volumetric locking, not this shear locking.
-Caveat: enhanced-strain elements can show spurious hourglass modes under large
-(~40 %+) compression of nearly incompressible material; the gel is compressible
-and the SMP strains are small, and the PARDISO inertia (negative pivots, reported
-per step) makes a loss of stability visible.
+Plain hex8 with one or two cells across a 0.5-2 mm SMP wall is 1.05-7x too stiff in
+bending (1.8x at cell aspect 1.2 on the ring) unless its cells are much shorter than
+the wall is thick; hex8i is within 1 % (3 % at cell aspect 4) on the same meshes,
+as good as 27-node hexes at 1/8 of the unknowns. F-bar would only cure volumetric
+locking, not this shear locking. So walls and elastic parts use hex8i.
 
-Assembly speed: see experiments/bench_fem_core.py (about 1 us per element and
-Gauss point for hex8i with the condensation, single thread).
+The gel uses plain hex8 (``GelAdapter.default_element``): measured on one unit (gel
+d = 17 mm tied in a 20 mm SVK ring, mesh 2 mm, pH 2 -> 4 -> 5 -> 6 -> 8, same study):
+      E ring   gel element   Newton its   cuts   neg. pivots   gel axial strain
+      1        hex8          14           0      0             0.234
+      1        hex8i         19           0      4             0.239
+      10       hex8          13           0      0             0.251
+      10       hex8i         32           0      2             0.219
+      100      hex8          13           0      0             0.253
+      100      hex8i         76           2      1             0.224
+Laterally confined swelling puts the gel in compression relative to its free state,
+where enhanced-strain hexes have their known spurious (hourglass-type) instability
+(Wriggers & Reese 1996): negative pivots appear from pH 5.5, the modes sit at the
+distorted corners of the O-grid core, mode amplitudes reach 0.18 mm, and the
+answer moves by 10 %. The gel is compressible (drained nu ~ 0.2 for the paper set,
+0.07-0.2 for the validation sets) and 1e4 x softer than the walls, so plain hex8
+costs it neither volumetric locking nor a measurable share of the bending stiffness.
+
+Assembly speed (experiments/bench_fem_core.py, 2 shared cores, single-threaded
+kernels): about 30 us per hex8i element (F, element matrices of 11 'nodes',
+condensation, scatter) and about half that for hex8.
 """
 import math
 
@@ -62,7 +77,6 @@ _G = 1.0 / math.sqrt(3.0)
 GAUSS_POINTS = XI_NODES * _G          # 2x2x2 points, one per node octant
 GAUSS_WEIGHTS = np.ones(8)
 
-# local index pairs of the 64 node blocks of an element, row-major (a, b)
 
 
 @njit(cache=True)

@@ -61,7 +61,8 @@ def timoshenko_bilayer_curvature(de, h1, h2, E1, E2):
     m = h1 / h2
     n = E1 / E2
     h = h1 + h2
-    return 6.0 * de * (1 + m) ** 2 / (h * (3 * (1 + m) ** 2 + (1 + m * n) * (m * m + 1.0 / (m * n))))
+    den = 3 * (1 + m) ** 2 + (1 + m * n) * (m * m + 1.0 / (m * n))
+    return 6.0 * de * (1 + m) ** 2 / (h * den)
 
 
 def fit_circle_2d(x, y):

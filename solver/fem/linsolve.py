@@ -8,16 +8,36 @@ The pattern is the full (structurally symmetric) CSR pattern from the assembly;
 symmetric solvers take its upper triangle through a precomputed index, so nothing
 is re-analysed or re-allocated between Newton iterations.
 
-Measured on this machine (2 cores, experiments/bench_fem_core.py, elastic box,
-hex8, Dirichlet on one face; seconds for factor + solve):
+Measured on this machine (2 shared cores; experiments/bench_fem_core.py; elastic
+hex8i box at a deformed state, bottom face clamped; seconds; "refactor" is the
+numerical factorisation with the symbolic analysis reused, i.e. what every later
+Newton iteration pays; timings vary ~30 % with the load of the shared machine):
 
-    DOFs      pardiso sym-indef   pardiso LU   scipy splu (COLAMD)   pyamg SA + CG
-    ~50k      see the table printed by the benchmark (docstring of bench_fem_core.py)
+    DOFs    solver                 factor  refactor  solve   rel. residual
+    52.5k   pardiso sym-indef      1.4     1.1-1.3   0.09    4e-16
+    52.5k   pardiso SPD (Cholesky) 1.2-2.0 0.7-1.1   0.08    4e-16
+    52.5k   pardiso LU             2.1-2.5 1.6       0.2     4e-16
+    52.5k   scipy splu COLAMD      36-39   (same)    0.16    2e-15
+    52.5k   scipy splu MMD_AT+A    19-24   (same)    0.11    1e-15
+    52.5k   scipy spsolve          -       -         36-42   2e-15
+    52.5k   pyamg SA + CG 1e-10    0.9-3   (setup)   0.6-1.7 1e-10
+    207k    pardiso sym-indef      18      14-18     0.65    4e-16
+    207k    pardiso SPD            14-24   12-13     0.4-0.6 4e-16
+    207k    pardiso LU             28-41   22-38     1.1-1.2 4e-16
+    207k    pyamg SA + CG 1e-10    4-8     (setup)   2.6-6.5 1e-10
+    (SciPy at 207k: not run by default, > 3 min per factorisation expected.)
+
+On the uniform elastic box AMG-CG is competitive at 200k, but on the real problem
+it is not: one unit (gel in a 100 MPa ring, 1 mm mesh, 20k DOFs, swollen at pH 8)
+took pardiso 0.54 s (rel. residual 2e-12), pyamg 8.7 s (25 CG iterations), splu
+5.7 s; CG also needs a positive definite tangent, which buckling, snapping walls
+or a softening gel do not guarantee.
 
 ``"auto"`` = PARDISO, symmetric indefinite (mtype -2: the tangent is symmetric for
 the hyperelastic gel and the incremental Maxwell SMP but may lose definiteness at
 buckling; the inertia is reported), symbolic analysis once per pattern. Falls back
-to SciPy SuperLU when pypardiso/MKL cannot be loaded.
+to SciPy SuperLU (MMD_AT_PLUS_A ordering, the faster SuperLU ordering above) when
+pypardiso/MKL cannot be loaded.
 """
 from __future__ import annotations
 
@@ -259,7 +279,7 @@ def make_linear_solver(name: str, indptr, indices, **kw):
     if name == "auto":
         if pardiso_available():
             return PardisoSolver(indptr, indices, mtype=-2)
-        return SuperLUSolver(indptr, indices, "COLAMD")
+        return SuperLUSolver(indptr, indices, "MMD_AT_PLUS_A")
     if name in ("pardiso", "pardiso-sym"):
         return PardisoSolver(indptr, indices, mtype=-2)
     if name == "pardiso-spd":

@@ -14,7 +14,6 @@ the solver treats nbad > 0 as a failed trial and cuts its step.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 

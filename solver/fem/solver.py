@@ -1,7 +1,8 @@
 """Total-Lagrangian finite-strain FEM solver core (hex8 / hex8i, mm-N-MPa-s-K).
 
     sol = FEMSolver(nodes, hexes, region, {0: GelAdapter(...), 1: SMPAdapter(...)},
-                    element="hex8i", cell_index=cell_index)
+                    cell_index=cell_index)          # gel: hex8, walls: hex8i
+    # or FEMSolver.from_mesh(solver.fem.mesh.build_unit_mesh(...), materials)
     sol.add_dirichlet("base", bottom_nodes, components=(2,))
     st = sol.solve_step(pH_cell=[8.0, 8.0, ...], T=360.0, dt=600.0)
     st.converged, st.iterations, st.residual_history
@@ -11,7 +12,8 @@ One call of :meth:`FEMSolver.solve_step` takes the model from the committed stat
 given targets, linearly in a load fraction a in [0, 1] (pH, T, loads and prescribed
 values interpolated, dt split in proportion). Each (sub)step is a full Newton
 solve with the consistent tangent, a linearised predictor for prescribed
-displacements, an energy line search, and automatic cut-back: a failed attempt
+displacements, backtracking when a trial state is invalid (optionally an energy
+line search), and automatic cut-back: a failed attempt
 (no convergence in ``max_iter``, divergence, points outside a material's domain,
 singular modes or a linear-solver error) is rolled back and retried with half the
 increment, and after easy successes the increment grows again. If the increment
@@ -73,10 +75,6 @@ class StepStatus:
 
     def __bool__(self):
         return bool(self.converged)
-
-
-class _Attempt(Exception):
-    pass
 
 
 class FEMSolver:
@@ -248,7 +246,8 @@ class FEMSolver:
         """Constrain (nodes x components) at their current displacement.
 
         Move them with ``solve_step(prescribed={name: value})`` (value scalar or one
-        per DOF of the set, in :meth:`dofs` order). Replaces a set of the same name.
+        per DOF of the set, in :meth:`dofs` order). Replaces a set of the same name;
+        a DOF in several sets follows the set added last.
         """
         d = np.unique(self.dofs(nodes, components))
         if d.size == 0:
@@ -422,46 +421,54 @@ class FEMSolver:
         status = StepStatus(converged=False)
         a_done, h, easy = 0.0, 1.0, 0
         h_min = 2.0 ** (-max_cuts)
-        while a_done < 1.0 - 1e-12:
-            h = min(h, 1.0 - a_done)
-            a1 = a_done + h
-            pH_a = pH_0 + a1 * (pH_t - pH_0)
-            T_a = T_0 + a1 * (T_t - T_0)
-            T_prev = T_0 + a_done * (T_t - T_0)
-            f_a = f_0 + a1 * (f_t - f_0)
-            bc_a = {nm: bc_0[nm] + a1 * (bc_t[nm] - bc_0[nm]) for nm in bc_t}
-            ctxs = self._contexts(pH_a, T_a, T_prev, h * dt, t_0 + a1 * dt)
-            ok, its, hist, reason = self._newton(ctxs, f_a, bc_a, max_iter, rtol, atol_rel,
-                                                 floor_rel, line_search)
-            status.iterations += its
-            status.residual_history.append(hist)
-            status.attempts.append(dict(a0=a_done, a1=a1, converged=ok, iterations=its,
-                                        reason=reason))
-            if verbose:
-                print(f"  step [{a_done:.4f} -> {a1:.4f}] {'ok' if ok else 'FAIL'} "
-                      f"{its} it, {reason}, r: " + " ".join(f"{r:.2e}" for r in hist))
-            if ok:
-                self._commit(pH_a, T_a, f_a, bc_a, t_0 + a1 * dt)
-                status.n_substeps += 1
-                a_done = a1
-                easy = easy + 1 if its <= max(4, max_iter // 3) else 0
-                if grow and easy >= 2:
-                    h *= 2.0
+        try:
+            while a_done < 1.0 - 1e-12:
+                h = min(h, 1.0 - a_done)
+                a1 = a_done + h
+                if 1.0 - a1 < 1e-12:
+                    a1 = 1.0
+                pH_a = pH_0 + a1 * (pH_t - pH_0)
+                T_a = T_0 + a1 * (T_t - T_0)
+                T_prev = T_0 + a_done * (T_t - T_0)
+                f_a = f_0 + a1 * (f_t - f_0)
+                bc_a = {nm: bc_0[nm] + a1 * (bc_t[nm] - bc_0[nm]) for nm in bc_t}
+                ctxs = self._contexts(pH_a, T_a, T_prev, (a1 - a_done) * dt,
+                                      t_0 + a1 * dt)
+                ok, its, hist, reason = self._newton(ctxs, f_a, bc_a, max_iter, rtol, atol_rel,
+                                                     floor_rel, line_search)
+                status.iterations += its
+                status.residual_history.append(hist)
+                status.attempts.append(dict(a0=a_done, a1=a1, converged=ok, iterations=its,
+                                            reason=reason))
+                if verbose:
+                    print(f"  step [{a_done:.4f} -> {a1:.4f}] {'ok' if ok else 'FAIL'} "
+                          f"{its} it, {reason}, r: " + " ".join(f"{r:.2e}" for r in hist))
+                if ok:
+                    self._commit(pH_a, T_a, f_a, bc_a, t_0 + a1 * dt)
+                    status.n_substeps += 1
+                    a_done = a1
+                    easy = easy + 1 if its <= max(4, max_iter // 3) else 0
+                    if grow and easy >= 2:
+                        h *= 2.0
+                        easy = 0
+                else:
+                    self._restore_trial()
+                    status.n_cuts += 1
+                    h *= 0.5
                     easy = 0
+                    if h < h_min * (1 - 1e-12):
+                        self._restore(snap, pH_0, T_0, f_0, bc_0, t_0)
+                        status.message = (f"failed at fraction {a_done:.4g} (increment "
+                                          f"{2 * h:.3g} < 2^-{max_cuts} after {status.n_cuts} "
+                                          f"cuts): {reason}; state restored to the step start")
+                        break
             else:
-                self._restore_trial()
-                status.n_cuts += 1
-                h *= 0.5
-                easy = 0
-                if h < h_min * (1 - 1e-12):
-                    self._restore(snap, pH_0, T_0, f_0, bc_0, t_0)
-                    status.message = (f"failed at fraction {a_done:.4g} (increment "
-                                      f"{2 * h:.3g} < 2^-{max_cuts} after {status.n_cuts} "
-                                      f"cuts): {reason}; state restored to the step start")
-                    break
-        else:
-            status.converged = True
-            status.message = "converged"
+                status.converged = True
+                status.message = "converged"
+        except BaseException:
+            # an exception (material error, interrupt) must not leave a half-done step
+            self._restore(snap, pH_0, T_0, f_0, bc_0, t_0)
+            raise
         status.negative_pivots = None if self._ls.inertia is None else self._ls.inertia[1]
         status.wall_time_s = time.perf_counter() - t_start
         status.t_assembly_s = self.stats["t_assembly_s"] - st0["t_assembly_s"]
@@ -608,15 +615,15 @@ class FEMSolver:
         return out
 
     def _committed_fields(self):
-        """Re-evaluate F, S at the committed state (no change to any state)."""
+        """Re-evaluate F, S at the committed state with dt = 0 (no change to any state;
+        a history law evaluated at its committed strain with dt = 0 returns its
+        committed stress)."""
         ctxs = self._contexts(self.pH, self.T, self.T, 0.0, self.time)
         _hex8.deformation_gradients(self.U, self.alpha, self.hexes, self._dNdX, self._G,
                                     self._nenh, self._F)
         Fq = self._F.reshape(-1, 3, 3)
         Sq = self._S.reshape(-1, 6)
         for r, sl, ad in self._regions:
-            if ad.has_history:
-                continue    # history laws: stress of the last converged evaluation
             S, D, _ = ad.evaluate(Fq[sl], ctxs[r])
             if not np.shares_memory(S, Sq):
                 Sq[sl] = S

@@ -73,13 +73,20 @@ def test_element_tangent_matches_finite_differences(nenh, law):
     assert np.abs(K0 - K0.T).max() <= 1e-12 * np.abs(K0).max()
 
 
-@pytest.mark.parametrize("element", ["hex8", "hex8i"])
+@pytest.mark.parametrize("element", ["hex8", "hex8i", "mixed"])
 def test_condensed_global_tangent_matches_finite_differences(element):
-    """Assembled CSR tangent = d f_int / dU with the modes at local equilibrium."""
+    """Assembled CSR tangent = d f_int / dU with the modes at local equilibrium.
+
+    "mixed": gel element (hex8 by default) tied to an SVK element (hex8i)."""
     rng = np.random.default_rng(2)
     X, H = box_mesh(2, 1, 1, 2.0, 1.0, 1.0)
     X = X + 0.05 * rng.standard_normal(X.shape)
-    sol = _one(X, H, GelAdapter(ref_pH=2.0), element=element)
+    if element == "mixed":
+        sol = FEMSolver(X, H, [1, 0], {0: GelAdapter(ref_pH=2.0), 1: SVKAdapter(0.05, 0.3)})
+        assert sol.element == {0: "hex8", 1: "hex8i"}
+        assert sorted(sol._nenh.tolist()) == [0, 3]
+    else:
+        sol = _one(X, H, GelAdapter(ref_pH=2.0), element=element)
     ctxs = sol._contexts(np.full(sol.n_elem, 6.0), sol.T, sol.T, 0.0, 0.0)
     duc = np.zeros(sol.ndof)
     U0 = 0.03 * rng.standard_normal(sol.U.shape)
@@ -345,3 +352,65 @@ def test_smp_relaxation_through_the_adapter():
         t_hold += dt
         Erel = p.E_inf_MPa + E1 * g0 * math.exp(-t_hold / tau)
         assert sol.reaction("pull")[0] == pytest.approx(lam * Erel * E11, rel=1e-6)
+    # stress output re-evaluated at the committed state (dt = 0) = the committed stress
+    lam2_sq = 1 - 2 * p.nu * E11
+    sig = sol.element_fields()["cauchy"]
+    np.testing.assert_allclose(sig[:, 0, 0], lam * Erel * E11 / lam2_sq, rtol=1e-6)
+
+
+class _FlakySVK(SVKAdapter):
+    """SVK that raises on its n-th evaluation (to test exception safety)."""
+
+    def __init__(self, *a, fail_at=10**9, **kw):
+        super().__init__(*a, **kw)
+        self.calls, self.fail_at = 0, fail_at
+
+    def evaluate(self, F, ctx):
+        self.calls += 1
+        if self.calls == self.fail_at:
+            raise RuntimeError("material failure")
+        return super().evaluate(F, ctx)
+
+
+def test_exception_inside_a_step_rolls_back_committed_substeps():
+    sol, X, H, F, tip = _cantilever(16, 1, 2, 0.3, "hex8i", P=1.0)
+    mat = _FlakySVK(1000.0, 0.3)
+    sol = FEMSolver(X, H, np.zeros(len(H), int), {0: mat})
+    sol.add_dirichlet("clamp", np.flatnonzero(X[:, 0] < TOL))
+    assert sol.solve_step(loads=0.01 * F).converged
+    U0, f0 = sol.U.copy(), sol.fext.copy()
+    mat.fail_at = mat.calls + 40            # after some substeps have been committed
+    with pytest.raises(RuntimeError, match="material failure"):
+        sol.solve_step(loads=F, max_iter=6)
+    assert np.array_equal(sol.U, U0) and np.array_equal(sol.fext, f0)
+
+
+def test_write_vtu_roundtrip(tmp_path):
+    import meshio
+    X, H = box_mesh(2, 1, 1, 2.0, 1.0, 1.0)
+    sol = FEMSolver(X, H, [1, 0], {0: GelAdapter(ref_pH=2.0), 1: SVKAdapter(1.0, 0.3)})
+    sol.suppress_rigid_body()
+    assert sol.solve_step(pH=4.0).converged
+    path = tmp_path / "state.vtu"
+    sol.write_vtu(str(path))
+    m = meshio.read(str(path))
+    np.testing.assert_allclose(m.point_data["u"], sol.U)
+    np.testing.assert_array_equal(m.cell_data["region"][0], [1, 0])      # input order
+    np.testing.assert_allclose(m.cell_data["pH"][0], 4.0)
+
+
+def test_linear_solvers_agree_and_auto_falls_back(monkeypatch):
+    from solver.fem import linsolve
+    tips = {}
+    for name in ("auto", "pardiso-spd", "pardiso-lu", "splu", "splu-mmd", "pyamg"):
+        sol, X, H, F, tip = _cantilever(10, 1, 2, 0.3, "hex8i")
+        sol = FEMSolver(X, H, np.zeros(len(H), int), {0: SVKAdapter(1000.0, 0.3)},
+                        linear_solver=name)
+        sol.add_dirichlet("clamp", np.flatnonzero(X[:, 0] < TOL))
+        assert sol.solve_step(loads=F).converged, name
+        tips[name] = sol.U[tip, 2].mean()
+    for name, v in tips.items():
+        assert v == pytest.approx(tips["auto"], rel=1e-7), name
+    monkeypatch.setattr(linsolve, "pardiso_available", lambda: False)
+    ls = linsolve.make_linear_solver("auto", sol._indptr, sol._indices)
+    assert isinstance(ls, linsolve.SuperLUSolver)
