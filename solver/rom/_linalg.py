@@ -147,3 +147,37 @@ def _copy3(src, dst):
         for j in range(src.shape[1]):
             for k in range(src.shape[2]):
                 dst[i, j, k] = src[i, j, k]
+
+
+@njit(cache=True)
+def dot_nodes(a, b, n, nd):
+    """sum over nodes 1..n-1 and DOFs of a * b (virtual work of an increment)."""
+    s = 0.0
+    for i in range(1, n):
+        for k in range(nd):
+            s += a[i, k] * b[i, k]
+    return s
+
+
+@njit(cache=True)
+def line_search_next(alpha, g0, g, r2, r2_old, rmax, rmax_old, tol, nbad):
+    """Accept the trial alpha of a Newton step, or propose the next one.
+
+    Accepted: any finite, admissible trial (no bad fibre) that reaches the tolerance,
+    lowers the scaled residual norm (Armijo 1e-4), or satisfies the projected-residual
+    (energy) condition |dx . r(alpha)| <= 0.9 |dx . r(0)| along a descent direction
+    (g0 < 0). The last one lets a flexible rod take the full geometrically nonlinear step
+    whose residual norm transiently grows. Otherwise the step is shortened: a secant
+    estimate on g when the step overshot (g > 0), clamped to [0.1, 0.5] alpha, else
+    halving. Returns (accepted, next alpha).
+    """
+    if nbad == 0 and math.isfinite(r2):
+        if rmax <= tol or r2 <= (1.0 - 1e-4 * alpha) * r2_old \
+                or (rmax_old < 1e3 * tol and rmax < 1e3 * tol):
+            return True, alpha
+        if g0 < 0.0 and abs(g) <= 0.9 * abs(g0):
+            return True, alpha
+        if g0 < 0.0 and g > 0.0:
+            a = alpha * g0 / (g0 - g)
+            return False, min(max(a, 0.1 * alpha), 0.5 * alpha)
+    return False, 0.5 * alpha

@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve
+from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve, dot_nodes, line_search_next
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
                        zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
@@ -35,36 +35,12 @@ OP_SIZE = 11
 
 
 @njit(cache=True)
-def assemble(Q, r0, n_el, Le, Fu, Fz,
-             pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
-             E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
-             gp, P, Pu, gi0, gw, gxH, use_table,
-             sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
-             st, sres, Csec, res, Kd, Ku, Kl, want_K, Fref, Lref):
-    """Residual (internal - external) and block tangent of rod r0 at nodes Q (n, 3).
-
-    Returns (n_bad, max scaled |res| over free DOFs, scaled 2-norm^2).
-    """
+def elements(Q, g0, n_el, Le, st, sres, sgeo, Csec, res, Kd, Ku, Kl, want_K):
+    """Zero res (and K) and add the internal forces (and tangents) of all elements from
+    the strains st and section resultants/tangents (sres, Csec) of elements g0..;
+    the geometric stiffness uses the resultants ``sgeo`` (``sres`` for exact Newton)."""
     n = n_el + 1
-    g0 = r0 * n_el
     iL = 1.0 / Le
-    for e in range(n_el):
-        g = g0 + e
-        du = Q[e + 1, 0] - Q[e, 0]
-        dz = Q[e + 1, 1] - Q[e, 1]
-        th = 0.5 * (Q[e, 2] + Q[e + 1, 2])
-        s = math.sin(th)
-        c = math.cos(th)
-        st[g, 0] = (du * c - dz * s) * iL           # gam
-        st[g, 1] = 0.0
-        st[g, 2] = (du * s + dz * c) * iL - 1.0     # eps
-        st[g, 3] = 0.0
-        st[g, 4] = (Q[e + 1, 2] - Q[e, 2]) * iL     # kap
-        st[g, 5] = 0.0
-    nbad = sections(g0, n_el, st, pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
-                    E_inf, decay, gE, Et, e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH,
-                    use_table, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
-                    g_b, g_t, hs_b, hs_t, sres, Csec)
     for i in range(n):
         for a in range(3):
             res[i, a] = 0.0
@@ -112,9 +88,11 @@ def assemble(Q, r0, n_el, Le, Fu, Fz,
             bg_t = -0.5 * (1.0 + eps)
             bk_t = iL
             # geometric part: N d2eps + V d2gam per unit d(dx_u), d(dx_z), d(theta_m)
-            gu = (N * c - V * s) * iL
-            gz = (-N * s - V * c) * iL
-            gt = -N * (1.0 + eps) - V * gam
+            Ng = sgeo[g, 2]
+            Vg = sgeo[g, 0]
+            gu = (Ng * c - Vg * s) * iL
+            gz = (-Ng * s - Vg * c) * iL
+            gt = -Ng * (1.0 + eps) - Vg * gam
             for A in range(2):
                 sA = -1.0 if A == 0 else 1.0
                 for Bn in range(2):
@@ -150,6 +128,40 @@ def assemble(Q, r0, n_el, Le, Fu, Fz,
                                 Ku[e, a, b] += v
                             else:
                                 Kl[e + 1, a, b] += v
+
+
+@njit(cache=True)
+def assemble(Q, r0, n_el, Le, Fu, Fz,
+             pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
+             E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+             gp, P, Pu, gi0, gw, gxH, use_table,
+             sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
+             st, sres, Csec, res, Kd, Ku, Kl, want_K, Fref, Lref):
+    """Residual (internal - external) and block tangent of rod r0 at nodes Q (n, 3).
+
+    Returns (n_bad, max scaled |res| over free DOFs, scaled 2-norm^2).
+    """
+    n = n_el + 1
+    g0 = r0 * n_el
+    iL = 1.0 / Le
+    for e in range(n_el):
+        g = g0 + e
+        du = Q[e + 1, 0] - Q[e, 0]
+        dz = Q[e + 1, 1] - Q[e, 1]
+        th = 0.5 * (Q[e, 2] + Q[e + 1, 2])
+        s = math.sin(th)
+        c = math.cos(th)
+        st[g, 0] = (du * c - dz * s) * iL           # gam
+        st[g, 1] = 0.0
+        st[g, 2] = (du * s + dz * c) * iL - 1.0     # eps
+        st[g, 3] = 0.0
+        st[g, 4] = (Q[e + 1, 2] - Q[e, 2]) * iL     # kap
+        st[g, 5] = 0.0
+    nbad = sections(g0, n_el, st, pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
+                    E_inf, decay, gE, Et, e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH,
+                    use_table, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
+                    g_b, g_t, hs_b, hs_t, sres, Csec)
+    elements(Q, g0, n_el, Le, st, sres, sres, Csec, res, Kd, Ku, Kl, want_K)
     res[n - 1, 0] -= Fu
     res[n - 1, 1] -= Fz
     rmax = 0.0
@@ -171,11 +183,12 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
            E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
            gp, P, Pu, gi0, gw, gxH, use_table,
            sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
-           st, sres, Csec, res, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts):
+           st, sres, sr_b, Csec, res, rs, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts):
     """Newton from Qb; on success Qit holds the solution and the trial states match it.
 
-    Line search: backtracking (halving) on the scaled residual 2-norm; a step is taken
-    when it decreases (Armijo 1e-4) or reaches the tolerance. Returns (converged, iters).
+    Line search: ``_linalg.line_search_next`` (residual-norm decrease or the
+    projected-residual energy condition; secant/halving otherwise). Returns
+    (converged, iters).
     """
     n = n_el + 1
     tol = opts[OP_TOL]
@@ -190,12 +203,20 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
                               pt_cell, cell_zone, E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
                               gp, P, Pu, gi0, gw, gxH, use_table, sh_off, sh_cell, sh_As,
                               sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
-                              st, sres, Csec, res, Kd, Ku, Kl, True, Fref, Lref)
+                              st, sres, Csec, res, Kd, Ku, Kl, False, Fref, Lref)
     if nbad > 0:
         return False, 0
+    g0 = r0 * n_el
     for it in range(max_it):
         if rmax <= tol:
             return True, it
+        # Tangent only when needed (the last, converged evaluation never builds it).
+        # First iteration: geometric stiffness from the base state's (equilibrated)
+        # resultants sr_b, not from the unbalanced ones of the new stimulus: a jump of
+        # the gel stress puts a large spurious axial force in a slender rod, whose
+        # geometric stiffness (far beyond its buckling load) would spoil the step.
+        elements(Qit, g0, n_el, Le, st, sres, sr_b if it == 0 else sres, Csec, rs, Kd, Ku,
+                 Kl, True)
         for i in range(n):
             for a in range(3):
                 res[i, a] = -res[i, a]
@@ -205,6 +226,7 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
         accepted = False
         r2_old = r2
         rmax_old = rmax
+        gd0 = -dot_nodes(dx, res, n, 3)          # res holds -r(0) here
         for ls in range(max_ls):
             for i in range(n):
                 for a in range(3):
@@ -214,12 +236,13 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
                                       h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH, use_table,
                                       sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
                                       g_b, g_t, hs_b, hs_t, st, sres, Csec, res, Kd, Ku, Kl,
-                                      True, Fref, Lref)
-            if nbad == 0 and (r2 <= (1.0 - 1e-4 * alpha) * r2_old
-                              or rmax <= tol or (rmax_old < 1e3 * tol and rmax < 1e3 * tol)):
-                accepted = True
+                                      False, Fref, Lref)
+            g = dot_nodes(dx, res, n, 3) if nbad == 0 else 0.0
+            accepted, alpha_next = line_search_next(alpha, gd0, g, r2, r2_old, rmax, rmax_old,
+                                                    tol, nbad)
+            if accepted:
                 break
-            alpha *= 0.5
+            alpha = alpha_next
         if not accepted:
             return False, it + 1
         for i in range(n):
@@ -231,8 +254,8 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
 
 
 @njit(cache=True)
-def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F_c_all,
-               t_c,
+def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, T_c_all,
+               F_c_all, t_c,
                pH_bath_all, T_set_all, dt, F_new_all, active,
                n_el, Le, iu,
                pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag,
@@ -252,9 +275,9 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F
     Qit = np.empty((n, 3))
     Qtry = np.empty((n, 3))
     e_s = np.empty(n_pts)
-    e_t = np.empty(n_pts)
+    e_t = np.zeros(n_pts)       # gel-only points never write their SMP state
     h_s = np.empty((n_pts, nb))
-    h_t = np.empty((n_pts, nb))
+    h_t = np.zeros((n_pts, nb))
     g_s = np.empty((n_g, 3))
     g_t = np.zeros((n_g, 3))
     hs_s = np.empty((n_sh, 3, nb))
@@ -272,11 +295,13 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F
     gE = np.empty((n_z, nb))
     Et = np.empty(n_z)
     res = np.empty((n, 3))
+    rs = np.empty((n, 3))
     Kd = np.empty((n, 3, 3))
     Ku = np.empty((n, 3, 3))
     Kl = np.empty((n, 3, 3))
     st = np.zeros((n_g, 6))
     sres = np.empty((n_g, 6))
+    sr_s = np.empty((n_g, 6))
     Csec = np.empty((n_g, 6, 6))
     dx = np.empty((n, 3))
     S = np.empty((3, 3))
@@ -299,6 +324,7 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F
         h_c = h_c_all[b]
         g_c = g_c_all[b]
         hs_c = hs_c_all[b]
+        sr_c = sr_c_all[b]
         pH_c = pH_c_all[b]
         T_c = T_c_all[b]
         F_c = F_c_all[b]
@@ -319,6 +345,7 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F
         _copy2(h_c, h_s)
         _copy2(g_c, g_s)
         _copy3(hs_c, hs_s)
+        _copy2(sr_c, sr_s)
         alpha = 0.0
         dalpha = 1.0
         cuts = 0
@@ -341,7 +368,7 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F
                             E_inf, decay, gE, Et, e_s, h_s, e_t, h_t,
                             gp, P, Pu, gi0, gw, gxH, use_table,
                             sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
-                            g_s, g_t, hs_s, hs_t, st, sres, Csec, res, Kd, Ku, Kl, dx, S, piv,
+                            g_s, g_t, hs_s, hs_t, st, sres, sr_s, Csec, res, rs, Kd, Ku, Kl, dx, S, piv,
                             Cp, dp, opts)
             it_total += it
             if ok:
@@ -352,6 +379,7 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F
                 _copy2(h_t, h_s)
                 _copy2(g_t, g_s)
                 _copy3(hs_t, hs_s)
+                _copy2(sres, sr_s)
                 alpha = a1
                 nsub_b += 1
                 dalpha = min(2.0 * dalpha, 1.0)
@@ -373,6 +401,7 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all, T_c_all, F
         _copy2(h_s, h_c)
         _copy2(g_s, g_c)
         _copy3(hs_s, hs_c)
+        _copy2(sr_s, sr_c)
         _copy1(pH_end, pH_c)
         _copy1(T_end, T_c)
         _copy1(F_new, F_c)

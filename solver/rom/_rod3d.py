@@ -18,10 +18,10 @@ spatial spins (closed forms derived from the Jacobians of SO(3)):
 Internal forces with n_s = Lm n, mu = Lm H^-1 m, v = n_s x dx:
     f_xa = -n_s, f_xb = n_s,
     f_tha = v/2 + (t4/2) v x psi_s - mu,   f_thb = v/2 - (t4/2) v x psi_s + mu.
-The residual is exact. The tangent linearises these with the section tangent and all
-geometric terms except the derivatives of the scalar functions 1/c, (1/c-1)/psi^2 and
-t4 (relative size ~ psi^2 / 12 per element, e.g. 1e-3 for psi = 0.1 rad), so Newton
-converges at a linear rate of that order: quadratic in practice.
+The residual is exact and so is the tangent (the linearisation of these forces with
+the section tangent and all geometric terms, including the derivatives of the scalar
+functions 1/c, (1/c - 1)/psi^2 and t4; checked against finite differences in the tests).
+It is not symmetric away from equilibrium (spin variations).
 
 Contact (gripper scenes): penalty between each node's tube of radius D/2 around the
 centreline and the rigid object (sphere or cylinder), frictionless; C1 force law
@@ -33,7 +33,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve
+from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve, dot_nodes, line_search_next
 from ._planar import (OP_DPEN, OP_EQUIL, OP_FREF, OP_KPEN, OP_LREF, OP_MAXCUT, OP_MAXIT,
                       OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL)
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
@@ -83,18 +83,29 @@ def rotate_quat(q, i, th0, th1, th2, out):
 
 @njit(cache=True)
 def jac_scalars(psi2):
-    """(1/c, (1/c - 1)/psi^2, t4) of the element relative rotation, psi2 = |Psi|^2."""
-    psi = math.sqrt(psi2)
-    if psi < 1e-3:
-        ic = 1.0 + psi2 / 24.0 + 7.0 * psi2 * psi2 / 5760.0
-        beta = 1.0 / 24.0 + 7.0 * psi2 / 5760.0 + 31.0 * psi2 * psi2 / 967680.0
-        x2 = psi2 / 16.0
-        t4 = 0.25 * (1.0 + x2 / 3.0 + 2.0 * x2 * x2 / 15.0)
+    """(ic, beta, t4, ic', beta', t4') of the element relative rotation, p = psi2 = |Psi|^2:
+    ic = 1/c = (psi/2)/sin(psi/2), beta = (ic - 1)/p, t4 = tan(psi/4)/psi and their
+    derivatives with respect to p (series below psi = 1e-2)."""
+    p = psi2
+    if p < 1e-4:
+        ic = 1.0 + p / 24.0 + 7.0 * p * p / 5760.0
+        beta = 1.0 / 24.0 + 7.0 * p / 5760.0 + 31.0 * p * p / 967680.0
+        t4 = 0.25 * (1.0 + p / 48.0 + p * p / 1920.0)
+        dic = 1.0 / 24.0 + 14.0 * p / 5760.0 + 93.0 * p * p / 967680.0
+        dbeta = 7.0 / 5760.0 + 62.0 * p / 967680.0 + 381.0 * p * p / 154828800.0
+        dt4 = 0.25 * (1.0 / 48.0 + p / 960.0)
     else:
-        ic = 0.5 * psi / math.sin(0.5 * psi)
-        beta = (ic - 1.0) / psi2
-        t4 = math.tan(0.25 * psi) / psi
-    return ic, beta, t4
+        psi = math.sqrt(p)
+        sh = math.sin(0.5 * psi)
+        ch = math.cos(0.5 * psi)
+        ic = 0.5 * psi / sh
+        beta = (ic - 1.0) / p
+        dic = (sh - 0.5 * psi * ch) / (2.0 * sh * sh) / (2.0 * psi)
+        dbeta = (dic - beta) / p
+        tq = math.tan(0.25 * psi)
+        t4 = tq / psi
+        dt4 = ((0.25 * (1.0 + tq * tq)) * psi - tq) / p / (2.0 * psi)
+    return ic, beta, t4, dic, dbeta, dt4
 
 
 @njit(cache=True)
@@ -172,14 +183,15 @@ def _lm_mul(Lm, g, wk, ia, io, sign):
 
 
 @njit(cache=True)
-def element_forces(X, g0, n_el, L, Psi, Lm, sres, Csec, res, Kd, Ku, Kl, want_K, wk):
+def element_forces(X, g0, n_el, L, Psi, Lm, sres, sgeo, Csec, res, Kd, Ku, Kl, want_K, wk):
     """Add the element internal forces (and tangents) of elements g0.. to the rod's
     residual res (n, 6) and block tangent (Kd, Ku, Kl), from the section resultants
-    sres[g] = (n, m) (material frame) and tangents Csec[g]. wk: work (N_WK, 3, 12)."""
+    sres[g] = (n, m) (material frame) and tangents Csec[g]; the geometric stiffness
+    uses the resultants ``sgeo`` (``sres`` for exact Newton). wk: (N_WK, 3, 12)."""
     for e in range(n_el):
         g = g0 + e
         P0, P1, P2 = Psi[g, 0], Psi[g, 1], Psi[g, 2]
-        ic, beta, t4 = jac_scalars(P0 * P0 + P1 * P1 + P2 * P2)
+        ic, beta, t4, dic, dbeta, dt4 = jac_scalars(P0 * P0 + P1 * P1 + P2 * P2)
         h = 0.5 * t4
         dx0 = X[e + 1, 0] - X[e, 0]
         dx1 = X[e + 1, 1] - X[e, 1]
@@ -217,6 +229,23 @@ def element_forces(X, g0, n_el, L, Psi, Lm, sres, Csec, res, Kd, Ku, Kl, want_K,
         res[e + 1, 5] += 0.5 * v2 - h * w2 + u2
         if not want_K:
             continue
+        mg0, mg1, mg2 = sgeo[g, 3], sgeo[g, 4], sgeo[g, 5]
+        if sgeo[g, 0] != sres[g, 0] or sgeo[g, 1] != sres[g, 1] or sgeo[g, 2] != sres[g, 2] \
+                or sgeo[g, 3] != sres[g, 3] or sgeo[g, 4] != sres[g, 4] \
+                or sgeo[g, 5] != sres[g, 5]:
+            pm = P0 * sgeo[g, 3] + P1 * sgeo[g, 4] + P2 * sgeo[g, 5]
+            hm0 = ic * sgeo[g, 3] - beta * P0 * pm
+            hm1 = ic * sgeo[g, 4] - beta * P1 * pm
+            hm2 = ic * sgeo[g, 5] - beta * P2 * pm
+            n0 = Lm[g, 0, 0] * sgeo[g, 0] + Lm[g, 0, 1] * sgeo[g, 1] + Lm[g, 0, 2] * sgeo[g, 2]
+            n1 = Lm[g, 1, 0] * sgeo[g, 0] + Lm[g, 1, 1] * sgeo[g, 1] + Lm[g, 1, 2] * sgeo[g, 2]
+            n2 = Lm[g, 2, 0] * sgeo[g, 0] + Lm[g, 2, 1] * sgeo[g, 1] + Lm[g, 2, 2] * sgeo[g, 2]
+            u0 = Lm[g, 0, 0] * hm0 + Lm[g, 0, 1] * hm1 + Lm[g, 0, 2] * hm2
+            u1 = Lm[g, 1, 0] * hm0 + Lm[g, 1, 1] * hm1 + Lm[g, 1, 2] * hm2
+            u2 = Lm[g, 2, 0] * hm0 + Lm[g, 2, 1] * hm1 + Lm[g, 2, 2] * hm2
+            v0 = n1 * dx2 - n2 * dx1
+            v1 = n2 * dx0 - n0 * dx2
+            v2 = n0 * dx1 - n1 * dx0
         for k in range(N_WK):
             for i in range(3):
                 for j in range(12):
@@ -279,6 +308,20 @@ def element_forces(X, g0, n_el, L, Psi, Lm, sres, Csec, res, Kd, Ku, Kl, want_K,
             wk[_T2, 0, j] = ic * wk[_DM, 0, j] - beta * P0 * pt
             wk[_T2, 1, j] = ic * wk[_DM, 1, j] - beta * P1 * pt
             wk[_T2, 2, j] = ic * wk[_DM, 2, j] - beta * P2 * pt
+        # + d(H^-1)/dPsi m: A_m dPsi with dPsi = L DK,
+        #   A_m = 2 ic' m Psi^T - 2 beta' (Psi.m) Psi Psi^T - beta (Psi.m) I - beta Psi m^T
+        pmg = P0 * mg0 + P1 * mg1 + P2 * mg2
+        for j in range(12):
+            d0 = L * wk[_DK, 0, j]
+            d1 = L * wk[_DK, 1, j]
+            d2 = L * wk[_DK, 2, j]
+            a = P0 * d0 + P1 * d1 + P2 * d2
+            bm = mg0 * d0 + mg1 * d1 + mg2 * d2
+            c1 = 2.0 * dic * a
+            c2 = 2.0 * dbeta * pmg * a + beta * bm
+            wk[_T2, 0, j] += c1 * mg0 - c2 * P0 - beta * pmg * d0
+            wk[_T2, 1, j] += c1 * mg1 - c2 * P1 - beta * pmg * d1
+            wk[_T2, 2, j] += c1 * mg2 - c2 * P2 - beta * pmg * d2
         _hat_mul(u0, u1, u2, wk, _THM, _DMU, -1.0)
         _lm_mul(Lm, g, wk, _T2, _DMU, 1.0)
         # Dv = -dx^ Dns + ns^ Ddx
@@ -290,11 +333,17 @@ def element_forces(X, g0, n_el, L, Psi, Lm, sres, Csec, res, Kd, Ku, Kl, want_K,
         # Dvp = -ps^ Dv + v^ Dps
         _hat_mul(p0, p1, p2, wk, _DV, _DVP, -1.0)
         _hat_mul(v0, v1, v2, wk, _DPS, _DVP, 1.0)
+        # w = v x psi_s of the geometric resultants (for d(t4/2) w)
+        w0 = v1 * p2 - v2 * p1
+        w1 = v2 * p0 - v0 * p2
+        w2 = v0 * p1 - v1 * p0
         for i in range(3):
+            wi = w0 if i == 0 else (w1 if i == 1 else w2)
             for j in range(12):
                 kx = wk[_DNS, i, j]
                 kt = 0.5 * wk[_DV, i, j]
-                kp = h * wk[_DVP, i, j]
+                a = L * (P0 * wk[_DK, 0, j] + P1 * wk[_DK, 1, j] + P2 * wk[_DK, 2, j])
+                kp = h * wk[_DVP, i, j] + dt4 * a * wi
                 km = wk[_DMU, i, j]
                 if j < 6:
                     Kd[e, i, j] -= kx
@@ -375,7 +424,7 @@ def assemble(X, q, fc, r0, n_el, Le, Floc,
                     Kd[i, a, b] = 0.0
                     Ku[i, a, b] = 0.0
                     Kl[i, a, b] = 0.0
-    element_forces(X, g0, n_el, Le, Psi, Lm, sres, Csec, res, Kd, Ku, Kl, want_K, wk)
+    element_forces(X, g0, n_el, Le, Psi, Lm, sres, sres, Csec, res, Kd, Ku, Kl, want_K, wk)
     for a in range(3):
         res[n - 1, a] -= Floc[a]
     if okind > 0 and kpen > 0.0:
@@ -399,8 +448,8 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
            E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
            gp, P, Pu, gi0, gw, gxH, use_table,
            sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
-           okind, orad, oc, oa, res, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts,
-           Psi, Lm, st, sres, Csec, wk):
+           okind, orad, oc, oa, res, rs, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts,
+           Psi, Lm, st, sres, sr_b, Csec, wk):
     """Newton from (Xb, qb); on success (Xit, qit) is the solution. (converged, iters).
     Same line search and stopping rules as ``_planar.newton``."""
     n = n_el + 1
@@ -420,13 +469,27 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
                               pt_wg, pt_cell, cell_zone, E_inf, decay, gE, Et, e_b, h_b, e_t,
                               h_t, gp, P, Pu, gi0, gw, gxH, use_table, sh_off, sh_cell, sh_As,
                               sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t, okind,
-                              orad, oc, oa, kpen, dpen, res, Kd, Ku, Kl, True, Fref, Lref,
+                              orad, oc, oa, kpen, dpen, res, Kd, Ku, Kl, False, Fref, Lref,
                               Psi, Lm, st, sres, Csec, wk)
     if nbad > 0:
         return False, 0
+    g0 = r0 * n_el
     for it in range(max_it):
         if rmax <= tol:
             return True, it
+        # Tangent only when needed; first iteration with the geometric stiffness of
+        # the base state's resultants sr_b (see _planar.newton).
+        for i in range(n):
+            for a in range(6):
+                rs[i, a] = 0.0
+                for b in range(6):
+                    Kd[i, a, b] = 0.0
+                    Ku[i, a, b] = 0.0
+                    Kl[i, a, b] = 0.0
+        element_forces(Xit, g0, n_el, Le, Psi, Lm, sres, sr_b if it == 0 else sres, Csec, rs,
+                       Kd, Ku, Kl, True, wk)
+        if okind > 0 and kpen > 0.0:
+            contact(Xit, n, okind, orad, oc, oa, r0, kpen, dpen, rs, Kd, fc)
         for i in range(n):
             for a in range(6):
                 res[i, a] = -res[i, a]
@@ -436,6 +499,7 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
         accepted = False
         r2_old = r2
         rmax_old = rmax
+        gd0 = -dot_nodes(dx, res, n, 6)          # res holds -r(0) here
         for ls in range(max_ls):
             for i in range(n):
                 for a in range(3):
@@ -446,13 +510,14 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
                                       e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH, use_table,
                                       sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
                                       g_b, g_t, hs_b, hs_t, okind, orad, oc, oa, kpen, dpen,
-                                      res, Kd, Ku, Kl, True, Fref, Lref,
+                                      res, Kd, Ku, Kl, False, Fref, Lref,
                                       Psi, Lm, st, sres, Csec, wk)
-            if nbad == 0 and (r2 <= (1.0 - 1e-4 * alpha) * r2_old
-                              or rmax <= tol or (rmax_old < 1e3 * tol and rmax < 1e3 * tol)):
-                accepted = True
+            g = dot_nodes(dx, res, n, 6) if nbad == 0 else 0.0
+            accepted, alpha_next = line_search_next(alpha, gd0, g, r2, r2_old, rmax, rmax_old,
+                                                    tol, nbad)
+            if accepted:
                 break
-            alpha *= 0.5
+            alpha = alpha_next
         if not accepted:
             return False, it + 1
         for i in range(n):
@@ -466,8 +531,8 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
 
 
 @njit(cache=True)
-def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_c_all,
-               T_c_all, F_c_all, t_c,
+def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all,
+               pH_c_all, T_c_all, F_c_all, t_c,
                pH_bath_all, T_set_all, dt, F_new_all, active, n_el, Le,
                pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag,
                sh_Jw, sh_Jg, cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
@@ -492,9 +557,9 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_
     Xtry = np.empty((n, 3))
     qtry = np.empty((n, 4))
     e_s = np.empty(n_pts)
-    e_t = np.empty(n_pts)
+    e_t = np.zeros(n_pts)       # gel-only points never write their SMP state
     h_s = np.empty((n_pts, nb))
-    h_t = np.empty((n_pts, nb))
+    h_t = np.zeros((n_pts, nb))
     g_s = np.empty((n_g, 3))
     g_t = np.zeros((n_g, 3))
     hs_s = np.empty((n_sh, 3, nb))
@@ -512,6 +577,7 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_
     gE = np.empty((n_z, nb))
     Et = np.empty(n_z)
     res = np.empty((n, 6))
+    rs = np.empty((n, 6))
     Kd = np.empty((n, 6, 6))
     Ku = np.empty((n, 6, 6))
     Kl = np.empty((n, 6, 6))
@@ -525,6 +591,7 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_
     Lm = np.empty((n_g, 3, 3))
     st = np.empty((n_g, 6))
     sres = np.empty((n_g, 6))
+    sr_s = np.empty((n_g, 6))
     Csec = np.empty((n_g, 6, 6))
     wk = np.empty((N_WK, 3, 12))
     equil = opts[OP_EQUIL] != 0.0
@@ -545,6 +612,7 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_
         h_c = h_c_all[b]
         g_c = g_c_all[b]
         hs_c = hs_c_all[b]
+        sr_c = sr_c_all[b]
         pH_c = pH_c_all[b]
         T_c = T_c_all[b]
         F_c = F_c_all[b]
@@ -564,6 +632,7 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_
         _copy2(h_c, h_s)
         _copy2(g_c, g_s)
         _copy3(hs_c, hs_s)
+        _copy2(sr_c, sr_s)
         alpha = 0.0
         dalpha = 1.0
         cuts = 0
@@ -593,8 +662,8 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_
                                 gp, P, Pu, gi0, gw, gxH, use_table,
                                 sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
                                 g_s, g_t, hs_s, hs_t, okind, orad, oc, oa,
-                                res, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts,
-                                Psi, Lm, st, sres, Csec, wk)
+                                res, rs, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts,
+                                Psi, Lm, st, sres, sr_s, Csec, wk)
                 it_total += it
                 if not ok:
                     all_ok = False
@@ -607,6 +676,7 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_
                 _copy2(h_t, h_s)
                 _copy2(g_t, g_s)
                 _copy3(hs_t, hs_s)
+                _copy2(sres, sr_s)
                 alpha = a1
                 nsub_b += 1
                 dalpha = min(2.0 * dalpha, 1.0)
@@ -628,6 +698,7 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, pH_
         _copy2(h_s, h_c)
         _copy2(g_s, g_c)
         _copy3(hs_s, hs_c)
+        _copy2(sr_s, sr_c)
         _copy1(pH_end, pH_c)
         _copy1(T_end, T_c)
         _copy1(F_new, F_c)

@@ -2,8 +2,8 @@
 
 ``gel_tables(params, ref_pH)`` returns the parameter pack and the osmotic-pressure and
 free-swelling tables used by ``_gel_fiber`` (see its docstring for the law). Grids:
-pH 0..14 every ``DPH`` (0.05) for Pi(u, pH); u = ln J from ln 1.1 to ln 2e4 every
-``DU`` (0.02); ln J_free on pH 0..14 every ``JDPH`` (0.005). Building takes ~0.1 s
+pH 0..14 every ``DPH`` (0.05) for Pi(u, pH); u = ln J from about ln 1.1 to ln 2e4 every
+``DU`` (0.02), shifted so that the reference J0 = lam0^3 is a node; ln J_free on pH 0..14 every ``JDPH`` (0.005). Building takes ~0.1 s
 per parameter set (about 2.3e5 Donnan solves); results are cached per process.
 """
 from __future__ import annotations
@@ -32,10 +32,14 @@ def gel_tables(params: GelParams, ref_pH: float):
     xplus = MOLAR_TO_X * params.salt_molar
     k = MOLAR_TO_X * params.Ka
     n_pH = int(round(PH_MAX / DPH)) + 1
-    n_u = int(math.ceil((U_MAX - U_MIN) / DU)) + 1
+    # put the reference J0 = lam0^3 on a grid node, so the reference (lam = 1 at a
+    # grid pH such as ref_pH = 2) is stress-free to round-off
+    u_ref = 3.0 * math.log(lam0)
+    u0 = u_ref - math.ceil((u_ref - U_MIN) / DU) * DU
+    n_u = int(math.ceil((U_MAX - u0) / DU)) + 1
     P = np.empty((n_pH, n_u))
     Pu = np.empty((n_pH, n_u))
-    _gf.build_pi_table(0.0, DPH, U_MIN, DU, xplus, params.Nv, params.chi, params.f, k,
+    _gf.build_pi_table(0.0, DPH, u0, DU, xplus, params.Nv, params.chi, params.f, k,
                        params.kT_over_v_MPa, P, Pu)
     lnJ = np.empty(int(round(PH_MAX / JDPH)) + 1)
     _gf.build_jfree_table(0.0, JDPH, xplus, params.Nv, params.chi, params.f, k, lnJ)
@@ -50,7 +54,7 @@ def gel_tables(params: GelParams, ref_pH: float):
     gp[_gf.GP_KTV] = params.kT_over_v_MPa
     gp[_gf.GP_PH0] = 0.0
     gp[_gf.GP_DPH] = DPH
-    gp[_gf.GP_U0] = U_MIN
+    gp[_gf.GP_U0] = u0
     gp[_gf.GP_DU] = DU
     gp[_gf.GP_JPH0] = 0.0
     gp[_gf.GP_JDPH] = JDPH

@@ -52,18 +52,23 @@ class StepStatus:
         return self.ok
 
 
-def _per_zone(name, value, B, nz, lo, hi):
+def _per_zone(name, value, B, nz, lo, hi, out):
+    """Broadcast a scalar, (nz,) or (B, nz) stimulus into ``out`` (B, nz) and check it."""
+    if isinstance(value, (float, int)) and not isinstance(value, bool):
+        if not (lo <= value <= hi):
+            raise ValueError(f"{name}={value!r} is outside the valid range [{lo}, {hi}]")
+        out.fill(value)
+        return out
     a = np.asarray(value, dtype=np.float64)
-    if a.ndim == 0:
-        a = np.full((B, nz), float(a))
-    elif a.shape == (nz,):
-        a = np.broadcast_to(a, (B, nz))
-    elif a.shape != (B, nz):
+    if a.ndim == 0 or a.shape == (nz,) or a.shape == (B, nz):
+        out[...] = a
+    else:
         raise ValueError(f"{name} has shape {a.shape}; expected a scalar, ({nz},) or ({B}, {nz})")
-    if not np.all(np.isfinite(a)) or np.any(a < lo) or np.any(a > hi):
-        bad = a[~(np.isfinite(a) & (a >= lo) & (a <= hi))].ravel()[0]
+    amin, amax = out.min(), out.max()
+    if not (lo <= amin and amax <= hi):
+        bad = out[~((out >= lo) & (out <= hi))].ravel()[0]
         raise ValueError(f"{name} has entry {bad!r} outside the valid range [{lo}, {hi}]")
-    return np.ascontiguousarray(a)
+    return out
 
 
 class RomModel:
@@ -78,7 +83,8 @@ class RomModel:
         gel_diffusivity_m2_s: D of tau = R^2 / D when ``tau_gel_s`` is None.
         tau_thermal_s: first-order thermal lag of the zones, s (0: instantaneous).
         kernel: 'auto' (planar for planar scenes), 'planar' or '3d'.
-        rule: fibre rule, 'compact' (default, exact for the SMP) or 'dense'.
+        rule: fibre rule, 'compact' (default; exact for the SMP, degree-3 gel rule),
+            'compact5' (degree-5 gel rule) or 'dense' (verification).
         exact_gel: evaluate the Donnan law at every gel fibre instead of the table.
         newton_tol: residual tolerance, relative to E_0 * section area (force) and
             E_0 * area * width (moment).
@@ -99,7 +105,7 @@ class RomModel:
         self.B = check_int("batch_size", batch_size, 1, 10**6)
         check_choice("elements_per_unit", elements_per_unit, (1, 2, 4, 8))
         check_choice("kernel", kernel, ("auto", "planar", "3d"))
-        check_choice("rule", rule, ("compact", "dense"))
+        check_choice("rule", rule, ("compact", "compact5", "dense"))
         self.equilibrium = bool(equilibrium)
         self.tau_thermal_s = check_scalar("tau_thermal_s", tau_thermal_s, 0.0, 1e9)
         self.T0_K = check_scalar("T0_K", T0_K, *T_RANGE_K)
@@ -152,6 +158,7 @@ class RomModel:
         self.iu = 0 if s.plane == "xz" else 1
         self._y0 = np.zeros(s.n_pts)
         self._setup_contact()
+        self._args = None
         self._alloc()
         self.reset()
 
@@ -189,7 +196,22 @@ class RomModel:
         self._h = np.zeros((B, s.n_pts, self.nb))
         self._g = np.zeros((B, self.n_rods * s.n_el, 3))
         self._hs = np.zeros((B, int(s.sh_off[-1]), 3, self.nb))
+        self._sr = np.zeros((B, self.n_rods * s.n_el, 6))
         self._pH = np.zeros((B, self.n_cells))
+        self._in_pH = np.zeros((B, self.n_zones))
+        self._in_T = np.zeros((B, self.n_zones))
+        self._in_dt = np.zeros(B)
+        self._in_F = np.zeros((B, 3))
+        self._all = np.ones(B, dtype=np.bool_)
+        F = np.asarray(self.scene.tip_force_N, dtype=float)
+        if F.shape != (3,) or not np.all(np.isfinite(F)):
+            raise ValueError(f"scene.tip_force_N={self.scene.tip_force_N!r} must be 3 finite "
+                             "numbers (N)")
+        if self.kernel == "planar" and F[1 - self.iu] != 0.0:
+            raise ValueError("scene.tip_force_N has an out-of-plane component; use "
+                             "kernel='3d'")
+        self._scene_F = F
+        self._F_is_scene = False
         self._T = np.zeros((B, self.n_zones))
         self._F = np.zeros((B, 3))
         self._t = np.zeros(B)
@@ -208,63 +230,90 @@ class RomModel:
             self._q[idx] = 0.0
             self._q[idx, :, :, 0] = 1.0
             self._fc[idx] = 0.0
-        for a in (self._e, self._h, self._g, self._hs, self._F, self._t):
+        for a in (self._e, self._h, self._g, self._hs, self._sr, self._F, self._t):
             a[idx] = 0.0
         self._pH[idx] = float(self.scene.ref_pH)
         self._T[idx] = T0
 
     # ----------------------------------------------------------------- stepping
     def step(self, pH_per_zone, T_per_zone, dt_s, tip_force_N=None, active=None) -> StepStatus:
-        """One implicit step of dt_s seconds for every active copy (see module doc)."""
+        """One implicit step of dt_s seconds for every active copy (see module doc).
+
+        pH_per_zone, T_per_zone: scalar, (n_zones,) or (B, n_zones); dt_s: scalar or
+        (B,), in [0, 1e12] s; tip_force_N: (3,) or (B, 3) dead load at the tip (N,
+        scene frame; None: scene.tip_force_N), reached linearly over the step; active:
+        optional (B,) bool mask (inactive copies are left untouched).
+        """
         B, nz = self.B, self.n_zones
-        pH = _per_zone("pH_per_zone", pH_per_zone, B, nz, *PH_RANGE)
-        T = _per_zone("T_per_zone", T_per_zone, B, nz, *T_RANGE_K)
-        dt = np.asarray(dt_s, dtype=np.float64)
-        dt = np.full(B, float(dt)) if dt.ndim == 0 else np.ascontiguousarray(dt)
-        if dt.shape != (B,) or not np.all(np.isfinite(dt)) or np.any(dt < 0) \
-                or np.any(dt > DT_MAX_S):
-            raise ValueError(f"dt_s must be a scalar or ({B},) array of finite values in "
-                             f"[0, {DT_MAX_S:g}] s, got {dt_s!r}")
-        F = self.scene.tip_force_N if tip_force_N is None else tip_force_N
-        F = np.asarray(F, dtype=np.float64)
-        F = np.ascontiguousarray(np.broadcast_to(F, (B, 3)) if F.shape in ((3,), (B, 3))
-                                 else np.full((B, 3), np.nan))
-        if not np.all(np.isfinite(F)):
-            raise ValueError(f"tip_force_N must be a finite (3,) or ({B}, 3) array, "
-                             f"got {tip_force_N!r}")
-        if self.kernel == "planar":
-            off = 1 - self.iu
-            if np.any(np.abs(F[:, off]) > 0.0):
+        pH = _per_zone("pH_per_zone", pH_per_zone, B, nz, *PH_RANGE, self._in_pH)
+        T = _per_zone("T_per_zone", T_per_zone, B, nz, *T_RANGE_K, self._in_T)
+        dt = self._in_dt
+        if isinstance(dt_s, (float, int)) and not isinstance(dt_s, bool):
+            ok = 0.0 <= dt_s <= DT_MAX_S
+            dt.fill(dt_s if ok else 0.0)
+        else:
+            try:
+                dt[...] = dt_s
+            except (ValueError, TypeError):
+                raise ValueError(f"dt_s must be a scalar or ({B},) array, got {dt_s!r}") \
+                    from None
+            ok = 0.0 <= dt.min() and dt.max() <= DT_MAX_S
+        if not ok:
+            raise ValueError(f"dt_s must be finite and in [0, {DT_MAX_S:g}] s, got {dt_s!r}")
+        F = self._in_F
+        if tip_force_N is None:
+            if not self._F_is_scene:
+                F[...] = self._scene_F
+                self._F_is_scene = True
+        else:
+            self._F_is_scene = False
+            try:
+                F[...] = tip_force_N
+            except (ValueError, TypeError):
+                raise ValueError(f"tip_force_N must be a (3,) or ({B}, 3) array, "
+                                 f"got {tip_force_N!r}") from None
+            if not np.all(np.isfinite(F)):
+                raise ValueError(f"tip_force_N must be finite, got {tip_force_N!r}")
+            if self.kernel == "planar" and np.any(F[:, 1 - self.iu] != 0.0):
                 raise ValueError("tip_force_N has an out-of-plane component; build the "
                                  "model with kernel='3d'")
-        act = np.ones(B, dtype=np.bool_) if active is None else np.ascontiguousarray(
-            np.asarray(active, dtype=np.bool_))
+        if active is None:
+            act = self._all
+        else:
+            act = np.ascontiguousarray(np.broadcast_to(np.asarray(active, dtype=np.bool_), (B,)))
         conv = np.zeros(B, dtype=np.bool_)
         iters = np.zeros(B, dtype=np.int64)
         nsub = np.zeros(B, dtype=np.int64)
         self._run(pH, T, dt, F, act, conv, iters, nsub)
-        conv[~act] = True
+        if active is not None:
+            conv[~act] = True
         return StepStatus(conv, iters, nsub)
 
-    def _run(self, pH, T, dt, F, act, conv, iters, nsub):
+    def _static_args(self):
         s = self.sec
         if self.kernel == "planar":
-            _planar.batch_step(self._Q, self._e, self._h, self._g, self._hs, self._pH, self._T,
-                               self._F, self._t, pH, T, dt, F, act, s.n_el, s.Le, self.iu,
-                               s.pt_off, s.pt_u, self._y0, s.pt_ws, s.pt_wg, s.pt_cell,
-                               s.sh_off, s.sh_cell, s.sh_As, s.sh_Ag, s.sh_Jw, s.sh_Jg,
-                               s.cell_zone, self.cell_tau,
-                               self.gp, self.P, self.Pu, self.lnJ, self.sp, self.pE,
-                               self.ptau, self.opts, conv, iters, nsub)
+            return (s.n_el, s.Le, self.iu, s.pt_off, s.pt_u, self._y0, s.pt_ws, s.pt_wg,
+                    s.pt_cell, s.sh_off, s.sh_cell, s.sh_As, s.sh_Ag, s.sh_Jw, s.sh_Jg,
+                    s.cell_zone, self.cell_tau, self.gp, self.P, self.Pu, self.lnJ, self.sp,
+                    self.pE, self.ptau, self.opts)
+        return (s.n_el, s.Le, s.pt_off, s.pt_x, s.pt_y, s.pt_ws, s.pt_wg, s.pt_cell,
+                s.sh_off, s.sh_cell, s.sh_As, s.sh_Ag, s.sh_Jw, s.sh_Jg, s.cell_zone,
+                self.cell_tau, self.gp, self.P, self.Pu, self.lnJ, self.sp, self.pE,
+                self.ptau, self.opts, s.rod_rot, self.obj_kind, self.obj_r, self.obj_c,
+                self.obj_a)
+
+    def _run(self, pH, T, dt, F, act, conv, iters, nsub):
+        if self._args is None:
+            self._args = self._static_args()
+        if self.kernel == "planar":
+            _planar.batch_step(self._Q, self._e, self._h, self._g, self._hs, self._sr, self._pH,
+                               self._T,
+                               self._F, self._t, pH, T, dt, F, act, *self._args,
+                               conv, iters, nsub)
         else:
             _rod3d.batch_step(self._X, self._q, self._fc, self._e, self._h, self._g, self._hs,
-                              self._pH, self._T, self._F, self._t, pH, T, dt, F, act,
-                              s.n_el, s.Le, s.pt_off, s.pt_x, s.pt_y, s.pt_ws, s.pt_wg,
-                              s.pt_cell, s.sh_off, s.sh_cell, s.sh_As, s.sh_Ag, s.sh_Jw,
-                              s.sh_Jg, s.cell_zone, self.cell_tau, self.gp, self.P, self.Pu,
-                              self.lnJ, self.sp, self.pE, self.ptau, self.opts, s.rod_rot,
-                              self.obj_kind, self.obj_r, self.obj_c, self.obj_a,
-                              conv, iters, nsub)
+                              self._sr, self._pH, self._T, self._F, self._t, pH, T, dt, F, act,
+                              *self._args, conv, iters, nsub)
 
     # ----------------------------------------------------------------- accessors
     @property
@@ -379,7 +428,7 @@ class RomModel:
 
     def copy_state(self, src: int, dst: int):
         """Copy the committed state of copy ``src`` into copy ``dst``."""
-        names = ["_e", "_h", "_g", "_hs", "_pH", "_T", "_F", "_t"]
+        names = ["_e", "_h", "_g", "_hs", "_sr", "_pH", "_T", "_F", "_t"]
         names += ["_Q"] if self.kernel == "planar" else ["_X", "_q", "_fc"]
         for nm in names:
             a = getattr(self, nm)

@@ -13,18 +13,24 @@ diameter and centre offset are interpolated linearly in z between the cell's bot
 and top faces (generalised frustum).
 
 Rules (``rule``):
-* ``"compact"`` (default). Wall: a rule on the whole outer cell with positive SMP
-  weight (2 x 2 Gauss on the square; the 7-point degree-5 disc rule on a circular
-  outer wall), and the core's points with negative SMP weight. The SMP stress is linear
-  in (x, y) inside a cell (plane sections, linear viscoelasticity, one temperature per
-  cell), so wall resultants and tangents are exact. Gel: 7-point degree-5 disc rule
-  (centre weight pi R^2/4, six points at radius R sqrt(2/3) with pi R^2/8); planar
-  scenes integrate the disc's width function with 3-point Gauss-Chebyshev (2nd kind),
-  also degree 5, and the square with 2-point Gauss along the in-plane axis. Per cell:
-  3D 7 gel + 11 SMP points, planar 3 gel + 5 SMP points.
-* ``"dense"``: positive weights only (verification). Gel: polar Gauss in r^2 x uniform
-  angles; wall: polar from the core centre out to the square/circle, Gauss in r and in
-  angle per side.
+* ``"compact"`` (default). The SMP stress is linear in (x, y) over all cells of one
+  zone in a section (plane sections, linear viscoelasticity, one temperature per zone),
+  so the wall only needs a rule exact for degree 2 on its area: per (element, zone)
+  the wall's area moments (outer cells minus the gel discs, in closed form) are matched
+  by 2 points c +- sigma (planar, weights A/2) or 4 points c +- sqrt(2) sigma_k e_k on
+  the principal axes (3D, weights A/4). Wall resultants and tangents are then exact.
+  Gel: per cell, a degree-3 disc rule: 2-point Gauss-Chebyshev (2nd kind) along the
+  in-plane axis for planar scenes (t = +-R/2, weights pi R^2 / 2), 4 points at radius
+  R / sqrt(2) (weights pi R^2 / 4) in 3D. The fibre strain varies by a few per cent
+  over a disc, so the neglected 4th-order terms are ~1e-7 of the gel force; the
+  ``"dense"`` rule checks this in the tests.
+* ``"compact5"``: the same with degree-5 gel rules (3-point Gauss-Chebyshev; the
+  7-point Radon rule: centre pi R^2/4, six points at R sqrt(2/3) with pi R^2/8).
+* ``"dense"``: per cell, positive weights only (verification). Gel: polar Gauss in
+  r^2 x uniform angles; wall: polar from the core centre out to the square/circle,
+  Gauss in r and in angle per side.
+Points carry an SMP weight ``ws`` and a gel weight ``wg`` (one of them zero), and a
+representative cell (for its zone, pH state and temperature).
 
 Shear and torsion constants per (element, cell): shear area 5/6 of the wall (and of
 the gel) area; torsion constant of the solid outer rectangle (beta a b^3, or the ring's
@@ -88,13 +94,65 @@ def _disc7(R):
     return pts
 
 
-def _cheb3(R):
-    """1D rule for int f(t) 2 sqrt(R^2 - t^2) dt (Gauss-Chebyshev, 2nd kind, n = 3)."""
+def _cheb(R, n):
+    """1D rule for int f(t) 2 sqrt(R^2 - t^2) dt (Gauss-Chebyshev, 2nd kind, n points,
+    exact to degree 2n - 1)."""
     out = []
-    for i in (1, 2, 3):
-        a = i * math.pi / 4.0
-        out.append((R * math.cos(a), 2.0 * R * R * math.pi / 4.0 * math.sin(a) ** 2))
+    for i in range(1, n + 1):
+        a = i * math.pi / (n + 1)
+        out.append((R * math.cos(a), 2.0 * R * R * math.pi / (n + 1) * math.sin(a) ** 2))
     return out
+
+
+def _disc4(R):
+    r = R / math.sqrt(2.0)
+    return [(r * math.cos(a), r * math.sin(a), math.pi * R * R / 4.0)
+            for a in (0.25 * math.pi, 0.75 * math.pi, 1.25 * math.pi, 1.75 * math.pi)]
+
+
+def _moments_outer(cx, D, circle):
+    """(A, Sx, Sy, Ixx, Iyy, Ixy) of the outer cell centred at (cx, 0); I about the axis."""
+    if circle:
+        A = math.pi * D * D / 4.0
+        i0 = math.pi * (0.5 * D) ** 4 / 4.0
+    else:
+        A = D * D
+        i0 = D ** 4 / 12.0
+    return np.array([A, A * cx, 0.0, i0 + A * cx * cx, i0, 0.0])
+
+
+def _moments_disc(xd, yd, R):
+    A = math.pi * R * R
+    i0 = math.pi * R ** 4 / 4.0
+    return np.array([A, A * xd, A * yd, i0 + A * xd * xd, i0 + A * yd * yd, A * xd * yd])
+
+
+def _wall_rule(m, planar, plane):
+    """Positive points (x, y, w) matching the wall moments m up to degree 2."""
+    A = m[0]
+    c = np.array([m[1], m[2]]) / A
+    cov = np.array([[m[3], m[5]], [m[5], m[4]]]) / A - np.outer(c, c)
+    if planar:
+        k = 0 if plane == "xz" else 1
+        sig = math.sqrt(max(cov[k, k], 0.0))
+        pts = []
+        for sgn in (-1.0, 1.0):
+            p = c.copy()
+            p[k] += sgn * sig
+            if k == 0:
+                p[1] = 0.0
+            else:
+                p[0] = 0.0
+            pts.append((p[0], p[1], 0.5 * A))
+        return pts
+    lam, vec = np.linalg.eigh(0.5 * (cov + cov.T))
+    pts = []
+    for k in range(2):
+        a = math.sqrt(2.0 * max(lam[k], 0.0))
+        for sgn in (-1.0, 1.0):
+            p = c + sgn * a * vec[:, k]
+            pts.append((p[0], p[1], 0.25 * A))
+    return pts
 
 
 def _disc_polar(R, n_rho=4, n_theta=16):
@@ -156,8 +214,8 @@ def _wall_polar(cx, cy, R, outer, D, n_r=6, n_t=12):
 def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
                    planar: bool | None = None) -> SectionData:
     """Fibre and shear points of every element of every rod of ``scene``."""
-    if rule not in ("compact", "dense"):
-        raise ValueError(f"rule={rule!r} is not one of ['compact', 'dense']")
+    if rule not in ("compact", "compact5", "dense"):
+        raise ValueError(f"rule={rule!r} is not one of ['compact', 'compact5', 'dense']")
     if elements_per_unit not in (1, 2, 4, 8):
         raise ValueError(f"elements_per_unit={elements_per_unit!r} is not one of [1, 2, 4, 8]")
     planar = scene.planar if planar is None else bool(planar)
@@ -197,11 +255,13 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
 
     px, py, pws, pwg, pcell, pt_off = [], [], [], [], [], [0]
     sc, sAs, sAg, sJw, sJg, sh_off = [], [], [], [], [], [0]
-    gq = D / (2.0 * math.sqrt(3.0))
+    zone_of = scene.zone_of_cell()
     for r in range(n_rods):
         for e in range(n_el):
             j = e // epu
             zeta = ((e % epu) + 0.5) / epu
+            wall_m = {}            # zone -> (moments, representative cell)
+            shear = {}             # zone -> [As, Ag, Jw, Jg, cell]
             for i in range(Lh):
                 ci = int(rod_cells[r, j, i])
                 cell = scene.cells[ci]
@@ -212,35 +272,27 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
                                                         cell.offset_bottom_mm[1])
                 R = 0.5 * d
                 cx = i * D - xc_axis            # cell centre relative to the rod axis
+                xd, yd = cx + ox, oy            # gel disc centre
+                z = int(zone_of[ci])
                 pts = []                         # (x, y, ws, wg)
-                if rule == "compact":
-                    if planar:
-                        if circle:
-                            for t, w in _cheb3(0.5 * D):
-                                pts.append(((cx + t, 0.0) if plane == "xz" else (cx, t))
-                                           + (w, 0.0))
-                        else:
-                            for s in (-gq, gq):
-                                pts.append(((cx + s, 0.0) if plane == "xz" else (cx, s))
-                                           + (0.5 * D * D, 0.0))
-                        for t, w in _cheb3(R):
-                            pts.append(((cx + ox + t, oy) if plane == "xz" else (cx + ox, oy + t))
-                                       + (-w, w))
-                    else:
-                        if circle:
-                            for x, y, w in _disc7(0.5 * D):
-                                pts.append((cx + x, y, w, 0.0))
-                        else:
-                            for sx in (-gq, gq):
-                                for sy in (-gq, gq):
-                                    pts.append((cx + sx, sy, 0.25 * D * D, 0.0))
-                        for x, y, w in _disc7(R):
-                            pts.append((cx + ox + x, oy + y, -w, w))
-                else:
+                if rule == "dense":
                     for x, y, w in _wall_polar(ox, oy, R, "circle" if circle else "square", D):
                         pts.append((cx + x, y, w, 0.0))
                     for x, y, w in _disc_polar(R):
-                        pts.append((cx + ox + x, oy + y, 0.0, w))
+                        pts.append((xd + x, yd + y, 0.0, w))
+                else:
+                    m = _moments_outer(cx, D, circle) - _moments_disc(xd, yd, R)
+                    if z in wall_m:
+                        wall_m[z][0] += m
+                    else:
+                        wall_m[z] = [m, ci]
+                    if planar:
+                        for t, w in _cheb(R, 2 if rule == "compact" else 3):
+                            pts.append(((xd + t, 0.0) if plane == "xz" else (0.0, yd + t))
+                                       + (0.0, w))
+                    else:
+                        for x, y, w in (_disc4(R) if rule == "compact" else _disc7(R)):
+                            pts.append((xd + x, yd + y, 0.0, w))
                 for x, y, ws, wgl in pts:
                     px.append(x)
                     py.append(y)
@@ -249,12 +301,25 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
                     pcell.append(ci)
                 A_gel = math.pi * R * R
                 A_wall = A_out_cell - A_gel
+                sh = shear.setdefault(z, [0.0, 0.0, 0.0, 0.0, ci])
+                sh[0] += KAPPA_SHEAR * A_wall
+                sh[1] += KAPPA_SHEAR * A_gel
+                sh[2] += (J_outer * A_wall / A_out if not circle else
+                          J_outer - math.pi * R ** 4 / 2.0)
+                sh[3] += math.pi * R ** 4 / 2.0
+            for z, (m, ci) in wall_m.items():
+                for x, y, w in _wall_rule(m, planar, plane):
+                    px.append(x)
+                    py.append(y)
+                    pws.append(w)
+                    pwg.append(0.0)
+                    pcell.append(ci)
+            for z, (As, Ag, Jw, Jg, ci) in shear.items():
                 sc.append(ci)
-                sAs.append(KAPPA_SHEAR * A_wall)
-                sAg.append(KAPPA_SHEAR * A_gel)
-                sJw.append(J_outer * A_wall / A_out if not circle else
-                           J_outer - math.pi * R ** 4 / 2.0)
-                sJg.append(math.pi * R ** 4 / 2.0)
+                sAs.append(As)
+                sAg.append(Ag)
+                sJw.append(Jw)
+                sJg.append(Jg)
             pt_off.append(len(px))
             sh_off.append(len(sc))
     px = np.array(px)

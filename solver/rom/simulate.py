@@ -5,25 +5,37 @@ import time
 
 import numpy as np
 
-from ..result import Result, tip_angle_deg
+from ..result import Result
 from ..scenes.protocol import Protocol, table1
 from ..scenes.scene import Scene
+from .._validate import check_int
 from .model import RomModel
 
 
 def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per_unit: int = 2,
-                 equilibrium: bool = True, **options) -> Result:
+                 equilibrium: bool = True, time_substeps: int = 12, **options) -> Result:
     """Step ``scene`` through ``protocol`` (None: Table 1) with one ``RomModel`` copy.
 
     ``equilibrium=True`` (default, the paper's quasi-static reading): the gel is at
     once in equilibrium with each step's bath; the SMP still relaxes over each step's
-    ``duration_s``. Further ``options`` go to ``RomModel`` (e.g. ``tau_gel_s``, ``kernel``).
-    The bending angle is that of rod 0 (finger 0 of a gripper; per-finger values in
-    ``extras``). Stops at the first step that fails to converge (``converged=False``).
+    ``duration_s``. Each protocol step is split into ``time_substeps`` implicit steps of
+    geometrically growing length (ratio 2: the first is duration / (2^n - 1)), so that
+    the instantaneous (glassy) response to the stimulus jump at the step's start and the
+    relaxation that follows are both resolved: one implicit step assumes the strain grows
+    linearly over the step, which for a 1 h step at 360 K (relaxation 15 s) would leave
+    ~5 % of each increment in the Maxwell branch. Further ``options`` go to ``RomModel``
+    (e.g. ``tau_gel_s``, ``kernel``).
+    The bending angle is that of rod 0: the angle between its tip tangent and its
+    undeformed axis (+z; for a gripper finger 0's own axis, per-finger values in
+    ``extras``), i.e. ``solver.result.tip_angle_deg`` of the tip tangent in the rod's
+    frame. Stops at the first step that fails to converge (``converged=False``).
     """
     protocol = table1() if protocol is None else protocol
     if not isinstance(protocol, Protocol):
         raise ValueError(f"protocol={protocol!r} must be a solver.scenes.Protocol or None")
+    n_sub = check_int("time_substeps", time_substeps, 1, 60)
+    fr = 2.0 ** np.arange(n_sub)
+    fr = fr / fr.sum()
     t0 = time.perf_counter()
     model = RomModel(scene, elements_per_unit=elements_per_unit, equilibrium=equilibrium,
                      **options)
@@ -33,31 +45,37 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
     converged, message = True, ""
     for k, st in enumerate(protocol.steps):
         F = st.tip_force_N if st.tip_force_N is not None else scene.tip_force_N
-        status = model.step(st.pH_per_zone(nz), st.T_per_zone(nz), st.duration_s, F)
-        ok = bool(status.converged[0])
+        its, subs, ok = 0, 0, True
+        for f in fr:
+            status = model.step(st.pH_per_zone(nz), st.T_per_zone(nz), st.duration_s * f, F)
+            its += int(status.iterations[0])
+            subs += int(status.substeps[0])
+            if not status.converged[0]:
+                ok = False
+                break
         hist["time_s"].append(float(model.time_s[0]))
         hist["pH"].append(st.pH_per_zone(nz))
         hist["T_K"].append(st.T_per_zone(nz))
-        hist["bending_angle_deg"].append(tip_angle_deg(model.tip_tangent()[0, 0]))
+        hist["bending_angle_deg"].append(float(model.bending_angle_deg()[0, 0]))
         hist["tip_position_mm"].append(model.tip_position_mm()[0, 0])
         hist["converged"].append(ok)
-        hist["iterations"].append(int(status.iterations[0]))
-        hist["substeps"].append(int(status.substeps[0]))
+        hist["iterations"].append(its)
+        hist["substeps"].append(subs)
         if not ok:
             converged = False
             message = (f"step {k} (pH {st.pH}, T {st.T_K} K, {st.duration_s} s) did not "
-                       f"converge after {int(status.iterations[0])} iterations; state of "
-                       f"step {k - 1} kept")
+                       f"converge after {its} iterations; the model keeps the last "
+                       f"converged state")
             break
     history = {k: np.array(v) for k, v in hist.items()}
     extras = {"kernel": model.kernel, "elements_per_unit": elements_per_unit,
-              "equilibrium": equilibrium,
+              "equilibrium": equilibrium, "time_substeps": n_sub,
               "finger_bending_angle_deg": model.bending_angle_deg()[0],
               "finger_tip_position_mm": model.tip_position_mm()[0],
               "contact_force_N": model.contact_force_N()[0],
               "gel_effective_pH": model.gel_effective_pH()[0],
               "model": model}
-    return Result(model="rom", bending_angle_deg=tip_angle_deg(model.tip_tangent()[0, 0]),
+    return Result(model="rom", bending_angle_deg=float(model.bending_angle_deg()[0, 0]),
                   tip_position_mm=model.tip_position_mm()[0, 0],
                   centerline_mm=model.centerline_mm(0)[0],
                   wall_time_s=time.perf_counter() - t0, converged=converged,

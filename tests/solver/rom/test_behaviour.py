@@ -1,0 +1,146 @@
+"""Shape memory, kinetics, robustness and the public API of the ROM."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from solver import scenes, simulate
+from solver.materials import fig3a_validation
+from solver.rom import RomModel, simulate_rom
+from solver.scenes import Protocol, RigidObject, Step, table1
+
+VAL = fig3a_validation(0.1)
+
+
+def _state(m):
+    names = ["_e", "_h", "_g", "_hs", "_sr", "_pH", "_T", "_F", "_t"]
+    names += ["_Q"] if m.kernel == "planar" else ["_X", "_q", "_fc"]
+    return {k: getattr(m, k).copy() for k in names}
+
+
+def test_shape_locking_and_recovery_emerge():
+    """Table 1, unload (pH 2) at 295 K, then reheat at pH 2: the locked bending is kept
+    right after unloading, creeps back at 295 K (PLA: a_T tau E0/E_inf ~ 6e3 s) and is
+    recovered at 360 K. Nothing is scripted: SMP branches and gel states only."""
+    sc = scenes.bending_block(3, 20, 0.5, gel=VAL)
+    steps = table1().steps + (Step(pH=2.0, T_K=295.0, duration_s=60.0),
+                              Step(pH=2.0, T_K=295.0, duration_s=3540.0),
+                              Step(pH=2.0, T_K=360.0, duration_s=3600.0))
+    r = simulate_rom(sc, Protocol(steps))
+    a = r.history["bending_angle_deg"]
+    assert r.converged and a[6] > 1.0
+    fix_now, fix_1h, rec = a[7] / a[6], a[8] / a[6], a[9] / a[6]
+    assert fix_now > 0.85                 # ~ 1 - E_inf / E_0 = 0.93
+    assert 0.3 < fix_1h < 0.7             # ~ 0.93 exp(-3600 s / 6.3e3 s) = 0.53
+    assert rec < 0.01
+    # without cooling the same unloading loses the shape at once
+    steps_hot = table1().steps[:6] + (Step(pH=2.0, T_K=360.0, duration_s=1800.0),)
+    a_hot = simulate_rom(sc, Protocol(steps_hot)).history["bending_angle_deg"]
+    assert a_hot[-1] / a_hot[-2] < 0.05
+
+
+def test_gel_kinetics_first_order_in_J():
+    sc = scenes.bending_block(1, 2, 0.0, gel=VAL)
+    tau = 1000.0
+    m = RomModel(sc, tau_gel_s=tau)
+    from solver.rom._gel_fiber import jfree_ln
+    gp, lnJ = m.gp, m.lnJ
+    J = lambda p: math.exp(jfree_ln(p, gp[12], gp[13], lnJ))    # noqa: E731
+    assert m.step(8.0, 360.0, 0.0).ok
+    np.testing.assert_allclose(m.gel_effective_pH(), 2.0)       # dt = 0: nothing moves
+    assert m.step(8.0, 360.0, tau).ok
+    J_eff = J(float(m.gel_effective_pH()[0, 0]))
+    expect = J(8.0) + (J(2.0) - J(8.0)) * math.exp(-1.0)
+    assert J_eff == pytest.approx(expect, rel=1e-9)
+    assert m.step(8.0, 360.0, 1e9).ok
+    np.testing.assert_allclose(m.gel_effective_pH(), 8.0)
+    # default time constant R^2 / D: tens of hours for the paper's cores
+    m2 = RomModel(scenes.bending_block(3, 2, 0.5))
+    assert 3e4 < m2.cell_tau.min() < m2.cell_tau.max() < 3e5
+
+
+@pytest.mark.parametrize("kernel", ["planar", "3d"])
+def test_hard_stimuli_never_blow_up(kernel):
+    """Glassy SMP next to a strongly swelling gel, pH 2 -> 8 in one step, 100 layers,
+    T jumps, dt = 0 and 1e9 s: every step converges (or fails cleanly), no NaN."""
+    sc = scenes.bending_block(3, 100, 0.5, gel=VAL)
+    m = RomModel(sc, kernel=kernel, T0_K=295.0, tau_gel_s=10.0)
+    for pH, T, dt in [(8.0, 295.0, 0.0), (8.0, 295.0, 1e9), (2.0, 360.0, 0.0),
+                      (8.0, 360.0, 1e9), (8.0, 295.0, 0.0), (2.0, 295.0, 1e9),
+                      (8.0, 360.0, 0.0), (2.0, 295.0, 0.0)]:
+        st = m.step(pH, T, dt)
+        assert st.ok, (pH, T, dt, st)
+        for v in _state(m).values():
+            assert np.all(np.isfinite(v))
+    assert np.isfinite(m.bending_angle_deg()).all()
+
+
+@pytest.mark.parametrize("kernel", ["planar", "3d"])
+def test_impossible_step_fails_cleanly_with_state_untouched(kernel):
+    sc = scenes.bending_block(3, 10, 0.5, gel=VAL)
+    m = RomModel(sc, kernel=kernel, equilibrium=True, max_cutbacks=3)
+    assert m.step(6.0, 360.0, 60.0).ok
+    before = _state(m)
+    st = m.step(6.0, 360.0, 60.0, tip_force_N=(0.0, 0.0, -1e8))    # crushes every fibre
+    assert not st.ok and not st.converged[0]
+    for k, v in _state(m).items():
+        np.testing.assert_array_equal(v, before[k], err_msg=k)
+    assert m.step(7.0, 360.0, 60.0).ok                              # and it carries on
+
+
+def test_gripper_contact_is_frictionless_penalty():
+    sc = scenes.gripper(2, 8, 1.0, gel=VAL, object_shape="sphere")
+    # a sphere just below the finger tips: 0.8 mm gap to the finger tubes (radius D/2)
+    sc = dataclasses.replace(sc, obj=RigidObject("sphere", (0.0, 0.0, -85.0), 29.5))
+    free = RomModel(sc, equilibrium=True, penalty_N_per_mm=0.0)
+    m = RomModel(sc, equilibrium=True)
+    for pH in (4.0, 6.0, 8.0):
+        assert m.step(pH, 360.0, 3600.0).ok and free.step(pH, 360.0, 3600.0).ok
+    f = m.contact_force_N()[0]
+    assert np.all(f > 0.0)
+    # the object stops the fingers: their tips stay farther from the axis than free ones
+    r_free = np.linalg.norm(free.tip_position_mm()[0][:, :2], axis=1)
+    r_con = np.linalg.norm(m.tip_position_mm()[0][:, :2], axis=1)
+    assert np.all(r_con > r_free)
+    # the centreline tube (radius D/2) penetrates the sphere by at most force / k
+    c = np.array(sc.obj.center_mm)
+    d = np.linalg.norm(m.node_positions_mm()[0] - c, axis=-1) - sc.obj.radius_mm - 10.0
+    assert d.min() > -(f.max() / sc.obj.penalty_N_per_mm + 0.05)
+    # fingers are mirror images
+    np.testing.assert_allclose(f[0], f[1], rtol=1e-9)
+
+
+def test_simulate_entry_and_result_fields():
+    sc = scenes.bending_block(3, 4, 0.5)
+    r = simulate(sc, model="rom")
+    assert r.model == "rom" and r.converged
+    assert r.centerline_mm.shape == (5, 3) and r.tip_position_mm.shape == (3,)
+    np.testing.assert_allclose(r.tip_position_mm, r.centerline_mm[-1])
+    assert len(r.history["time_s"]) == 7 and r.history["time_s"][-1] == pytest.approx(7 * 3600)
+    for k in ("pH", "T_K", "bending_angle_deg", "tip_position_mm", "converged", "iterations"):
+        assert len(r.history[k]) == 7
+    assert r.wall_time_s > 0
+
+
+@pytest.mark.parametrize("call,name", [
+    (lambda m: m.step(15.0, 300.0, 1.0), "pH"),
+    (lambda m: m.step(np.full(3, 4.0), 300.0, 1.0), "pH"),
+    (lambda m: m.step(4.0, 100.0, 1.0), "T_per_zone"),
+    (lambda m: m.step(4.0, 300.0, -1.0), "dt_s"),
+    (lambda m: m.step(4.0, 300.0, float("nan")), "dt_s"),
+    (lambda m: m.step(4.0, 300.0, 1.0, tip_force_N=(0.0, 1.0, 0.0)), "out-of-plane"),
+    (lambda m: m.step(4.0, 300.0, 1.0, tip_force_N=(1.0, 2.0)), "tip_force_N"),
+])
+def test_bad_input_is_refused(call, name):
+    m = RomModel(scenes.bending_block(3, 2, 0.5))
+    with pytest.raises(ValueError, match=name):
+        call(m)
+
+
+def test_bad_options_are_refused():
+    sc = scenes.bending_block(3, 2, 0.5)
+    with pytest.raises(ValueError, match="elements_per_unit"):
+        RomModel(sc, elements_per_unit=3)
+    with pytest.raises(ValueError, match="kernel"):
+        RomModel(scenes.curling_block(3, 0.5), kernel="planar")
