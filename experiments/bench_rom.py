@@ -9,8 +9,9 @@ per zone (a random policy: pH ~ U(2, 8), T flipping between 295 and 360 K now an
 then), one implicit step of dt = 600 s, gel kinetics on. Two gel time constants:
 the default R^2 / D (~36 h, the gel barely moves per step) and a fast gel
 (tau = 600 s, every step a large swelling increment). Times are medians over the
-measured steps after a warm-up; on this 2-core shared machine other processes add
-noise, so each figure is the best median of ``--repeats`` runs. ``step()`` includes
+measured steps after a warm-up, in thread CPU time (``time.thread_time``: on this
+2-core shared machine wall time mostly measures the other processes), best median of
+``--repeats`` runs. ``step()`` includes
 the Python-side input checks; ``kernel`` is the numba batch call alone.
 
     python -m experiments.bench_rom [--steps 200] [--repeats 3] [--profile] [--out F.json]
@@ -22,9 +23,10 @@ import json
 import time
 
 import numpy as np
+from numba import njit
 
 from solver import scenes
-from solver.rom import RomModel
+from solver.rom import RomModel, _linalg
 
 SCENES = {
     "curl20 (3D)": (lambda: scenes.curling_block(20, 0.5), 100.0),
@@ -49,9 +51,9 @@ def bench(scene, epu, B, n_steps, tau, repeats, dt=600.0):
             m.step(pH[k], T[k], dt)
         ts, tk = [], []
         for k in range(10, n_steps + 10):
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
             st = m.step(pH[k], T[k], dt)
-            ts.append(time.perf_counter() - t0)
+            ts.append(time.thread_time() - t0)
             if not st.ok:
                 raise RuntimeError(f"step {k} failed: {st}")
             iters.append(st.iterations.mean())
@@ -66,19 +68,29 @@ def bench(scene, epu, B, n_steps, tau, repeats, dt=600.0):
         for k in range(n_steps + 10):
             pk = np.ascontiguousarray(np.broadcast_to(pH[k], (B, scene.n_zones)))
             Tk = np.ascontiguousarray(np.broadcast_to(T[k], (B, scene.n_zones)))
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
             m2._run(pk, Tk, dtv, F, act, conv, it, ns)
             if k >= 10:
-                tk.append(time.perf_counter() - t0)
+                tk.append(time.thread_time() - t0)
         best_step = min(best_step, float(np.median(ts)))
         best_kernel = min(best_kernel, float(np.median(tk)))
     return best_step * 1e6, best_kernel * 1e6, float(np.mean(iters))
 
 
+@njit
+def _solve3(Kd, Ku, Kl, res, dx, n, S, piv, Cp, dp):
+    return _linalg.block_tridiag_solve(Kd, Ku, Kl, res, dx, n, 3, S, piv, Cp, dp)
+
+
+@njit
+def _solve6(Kd, Ku, Kl, res, dx, n, S, piv, Cp, dp):
+    return _linalg.block_tridiag_solve(Kd, Ku, Kl, res, dx, n, 6, S, piv, Cp, dp)
+
+
 def profile(scene, epu, tau=600.0, n=300):
     """Time of the kernel pieces of one assembly at a representative state."""
     from solver.materials._smp_kernels import log10_shift
-    from solver.rom import _linalg, _planar, _rod3d, _section
+    from solver.rom import _planar, _rod3d, _section
     m = RomModel(scene, elements_per_unit=epu, tau_gel_s=tau)
     for pH in (3.0, 5.0, 7.0):
         m.step(pH, 360.0, 600.0)
@@ -102,10 +114,10 @@ def profile(scene, epu, tau=600.0, n=300):
         f()
         best = np.inf
         for _ in range(5):
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
             for _ in range(n):
                 f()
-            best = min(best, (time.perf_counter() - t0) / n)
+            best = min(best, (time.thread_time() - t0) / n)
         return best * 1e6
 
     if planar:
@@ -129,7 +141,7 @@ def profile(scene, epu, tau=600.0, n=300):
         out["elements"] = t(lambda: _planar.elements(Q, 0, ng, s.Le, st, sres, sres, C, res, Kd,
                                                      Ku, Kl, False))
     else:
-        wk = np.zeros((_rod3d.N_WK, 3, 12))
+        wk = np.zeros((_rod3d.N_WK, 3, _rod3d.NC))
         out["elements+tangent"] = t(lambda: _rod3d.element_forces(
             X, 0, ng, s.Le, Psi, Lm, sres, sres, C, res, Kd, Ku, Kl, True, wk))
         out["elements"] = t(lambda: _rod3d.element_forces(
@@ -137,9 +149,10 @@ def profile(scene, epu, tau=600.0, n=300):
     for i in range(n):
         Kd[i] += np.eye(nd) * 1e4
     dx = np.zeros((n, nd))
-    out["block solve"] = t(lambda: _linalg.block_tridiag_solve(
-        Kd, Ku, Kl, res, dx, n, nd, np.zeros((nd, nd)), np.zeros(nd, np.int64),
-        np.zeros((n, nd, nd)), np.zeros((n, nd))))
+    solve = _solve3 if nd == 3 else _solve6
+    out["block solve"] = t(lambda: solve(Kd, Ku, Kl, res, dx, n, np.zeros((nd, nd)),
+                                         np.zeros(nd, np.int64), np.zeros((n, nd, nd)),
+                                         np.zeros((n, nd))))
     out["n_fibre_points"] = int(s.n_pts)
     out["n_gel_points"] = int((s.pt_wg > 0).sum())
     return out

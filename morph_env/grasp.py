@@ -47,7 +47,7 @@ class GraspEnv(MorphEnv):
 
     ## Arguments
     ``n_fingers=3, Lv=8, xi_d_mm=1.0, object_shape="cylinder" | "sphere",
-    object_radius_mm=25, base_radius_mm=40, friction=0.3, pull_force_N=0.5,
+    object_radius_mm=25, base_radius_mm=40, friction=0.3, pull_force_N=0.3,
     n_segments=1, material="actuator" | "paper"`` and the common arguments of
     ``BendEnv``.
 
@@ -58,7 +58,7 @@ class GraspEnv(MorphEnv):
     def __init__(self, *, n_fingers: int = 3, Lv: int = 8, xi_d_mm: float = 1.0,
                  object_shape: str = "cylinder", object_radius_mm: float = 25.0,
                  base_radius_mm: float = 40.0, friction: float = 0.3,
-                 pull_force_N: float = 0.5, n_segments: int = 1, material: str = "actuator",
+                 pull_force_N: float = 0.3, n_segments: int = 1, material: str = "actuator",
                  control_interval_s: float = CONTROL_INTERVAL_S, **kwargs):
         check_choice("material", material, tuple(MATERIALS))
         scene = scenes.gripper(n_fingers, Lv, xi_d_mm, object_shape=object_shape,

@@ -135,7 +135,7 @@ class GraspTask:
 
     target_dim = 1
 
-    def __init__(self, scene, ranges, *, pull_force_N=0.5, contact_threshold_N=1e-3):
+    def __init__(self, scene, ranges, *, pull_force_N=0.3, contact_threshold_N=1e-3):
         if scene.obj is None or not scene.fingers:
             raise ValueError("GraspTask needs a gripper scene with an object")
         self.mu = max(scene.obj.friction, 1e-6)

@@ -1,19 +1,82 @@
 """Reduced-order model: geometrically exact rods with fibre sections (numba kernels).
 
 Public API:
-    simulate_rom(scene, protocol, *, elements_per_unit=2, equilibrium=True, **options)
-        -> solver.result.Result
-    RomModel(scene, *, batch_size=1, ...)   reset(), step(pH, T, dt_s) -> StepStatus,
-        state accessors (centerline_mm, curvature_per_mm, gel_effective_pH, ...)
-    build_sections(scene, elements_per_unit, rule)  the fibre arrays
+    simulate_rom(scene, protocol=None, *, elements_per_unit=2, equilibrium=True,
+                 time_substeps=12, **RomModel_options) -> solver.result.Result
+    RomModel(scene, *, batch_size=1, elements_per_unit=2, equilibrium=False, ...)
+        reset(indices=None), step(pH_per_zone, T_per_zone, dt_s, tip_force_N=None,
+        active=None) -> StepStatus, state accessors (see ``model``)
+    build_sections(scene, elements_per_unit, rule) -> SectionData (fibre arrays)
 
-Modules: ``_gel_fiber`` (confined gel fibres, tables), ``_section`` (fibre sections),
-``_planar`` (Reissner beam), ``_rod3d`` (Simo-Reissner rod, contact), ``_linalg``
-(block-tridiagonal solver), ``_stimulus`` (gel kinetics, SMP coefficients);
-``section``, ``gel_tables``, ``model``, ``simulate`` are the Python holders.
+Model (design fixed by the architect, details documented per module):
+* kinematics: one geometrically exact rod per column stack (whole layer section = one
+  rod section), clamped at the bottom face of layer 0, free tip with an optional dead
+  tip force; planar Reissner beam (``_planar``) for planar scenes, Simo-Reissner /
+  Cosserat rod with quaternions (``_rod3d``) otherwise and for gripper fingers (each in
+  its finger frame, penalty contact with the object, frictionless). Two-node elements,
+  ``elements_per_unit`` per layer, one quadrature point each.
+* sections (``section``, ``_section``): plane sections, fibre strain
+  e = eps - Ky x + Kx y; SMP wall fibres (1D Prony/WLF recursion per fibre, exact
+  positive rule per zone) and gel core fibres (laterally confined uniaxial gel law,
+  degree-3 disc rules), frustum/eccentric cores interpolated in z; viscoelastic shear
+  and torsion resultants.
+* gel (``_gel_fiber``, ``gel_tables``): s = G/J (lam0^2 lam^2 - 1) - Pi(J), J = lam0^3
+  lam, relative to the swollen reference at ref_pH (nominal = Cauchy here), tabulated;
+  kinetics: first-order relaxation of the free-swelling J toward the bath with
+  tau = R^2 / D (``_stimulus``).
+* solver: implicit quasi-static steps, Newton with line search and stimulus cut-back,
+  trial / sub-step / committed state separated; B independent copies per call.
 """
-from .model import RomModel, StepStatus
-from .section import SectionData, build_sections
-from .simulate import simulate_rom
+import hashlib as _hashlib
+import os as _os
+
+
+def _guard_numba_cache():
+    """Drop stale numba caches of the ROM kernels.
+
+    numba keys a cached function on its own source file only: editing a kernel it calls
+    in another module (``_section``, ``_linalg``, the material kernels, ...) leaves the
+    caller's cache in place and silently runs the old code. We hash every kernel source
+    the ROM links and clear ``solver/rom/__pycache__/*.nb[ic]`` when the hash changes.
+    (With ``NUMBA_CACHE_DIR`` set, clear that directory by hand after editing kernels.)
+    """
+    here = _os.path.dirname(__file__)
+    mats = _os.path.join(_os.path.dirname(here), "materials")
+    srcs = sorted(_os.path.join(here, f) for f in _os.listdir(here)
+                  if f.startswith("_") and f.endswith(".py") and f != "__init__.py")
+    srcs += [_os.path.join(mats, f) for f in ("_donnan.py", "_smp_kernels.py",
+                                               "gel_params.py", "smp_params.py")]
+    h = _hashlib.sha1()
+    for f in srcs:
+        try:
+            with open(f, "rb") as fh:
+                h.update(fh.read())
+        except OSError:
+            pass
+    digest = h.hexdigest()
+    cache = _os.path.join(here, "__pycache__")
+    stamp = _os.path.join(cache, "rom_kernel_sources.sha1")
+    try:
+        with open(stamp) as fh:
+            if fh.read().strip() == digest:
+                return
+    except OSError:
+        pass
+    try:
+        _os.makedirs(cache, exist_ok=True)
+        for f in _os.listdir(cache):
+            if f.endswith((".nbi", ".nbc")):
+                _os.remove(_os.path.join(cache, f))
+        with open(stamp, "w") as fh:
+            fh.write(digest)
+    except OSError:
+        pass
+
+
+_guard_numba_cache()
+
+from .model import RomModel, StepStatus  # noqa: E402
+from .section import SectionData, build_sections  # noqa: E402
+from .simulate import simulate_rom  # noqa: E402
 
 __all__ = ["RomModel", "SectionData", "StepStatus", "build_sections", "simulate_rom"]

@@ -14,14 +14,18 @@ reference one:
 with G = N k T and Pi = Pi_sol + Pi_ion from ``solver.materials._donnan`` (MPa).
 At lam = 1 and pH = ref_pH the stress is zero (free-swelling condition).
 
-Speed. The Donnan root behind Pi_ion is an iterative solve (~0.2-0.5 us). The fibres
-of one step share a handful of pH values but all have different J, so we tabulate
-the total Pi(u, pH) once per gel parameter set: cubic Hermite in u (nodal values and
-exact u-derivatives from the kernel) times cubic Lagrange in pH. Bath pH values on the
-pH grid (every 0.05, e.g. the integer pH of Table 1) are reproduced without pH
-interpolation error. Measured accuracy of the confined stress against the exact kernel:
-see ``tests/solver/rom/test_gel_fiber.py`` (relative error < 1e-7 of the stress scale).
-Outside the tabulated J range the exact kernel is called, so the law never clips.
+Speed. The Donnan root behind Pi_ion is an iterative solve (~0.3-0.7 us). The fibres
+of one step share a handful of pH values but all have different stretches, so the
+total confined stress s(lam, pH) and its exact lam-derivative are tabulated once per
+gel parameter set and reference: cubic Hermite in lam (step 0.002, lam = 1 a node)
+times cubic Lagrange in pH (step 0.05), i.e. no log, exp or division per fibre
+(~15 ns per fibre against ~0.5 us). The tangent is the derivative of the interpolant,
+so Newton stays consistent. Bath pH values on the pH grid (e.g. the integer pH of
+Table 1) are reproduced without pH interpolation error, and the reference (lam = 1 at
+ref_pH on the grid) is stress-free to round-off. Accuracy against the exact kernel:
+``tests/solver/rom/test_gel_fiber.py`` (< 1e-6 of the stress scale). Outside the
+tabulated range (lam < max(0.1, 1.1 / lam0^3) or lam > 2) the exact kernel is called,
+so the law never clips.
 
 Swelling kinetics use the free-swelling volume ratio J_free(pH) of the same gel,
 tabulated as ln J_free on a fine pH grid with linear interpolation in both directions
@@ -38,23 +42,22 @@ from ..materials.gel_params import MOLAR_TO_X
 
 # gel parameter pack (float64 array) layout
 GP_LAM0, GP_G, GP_XPLUS, GP_NV, GP_CHI, GP_F, GP_K, GP_KTV = 0, 1, 2, 3, 4, 5, 6, 7
-GP_PH0, GP_DPH, GP_U0, GP_DU, GP_JPH0, GP_JDPH = 8, 9, 10, 11, 12, 13
-GP_ILAM0, GP_ILAM03, GP_LNLAM03 = 14, 15, 16
-GP_SIZE = 17
+GP_PH0, GP_DPH, GP_L0, GP_DL, GP_JPH0, GP_JDPH = 8, 9, 10, 11, 12, 13
+GP_ILAM0, GP_ILAM03, GP_LNLAM03, GP_IDL = 14, 15, 16, 17
+GP_SIZE = 18
 
 J_MIN_EXCESS = 1e-9
 
 
 @njit(cache=True)
-def build_pi_table(pH0, dpH, u0, du, xplus, Nv, chi, f, k, kT_v, P, Pu):
-    """P[i, j] = Pi(exp(u0 + j du), pH0 + i dpH) (MPa), Pu = dPi/du."""
-    for i in range(P.shape[0]):
+def build_stress_table(pH0, dpH, lam_lo, dlam, gp, S, Sl):
+    """S[i, j] = s(lam_lo + j dlam, pH0 + i dpH) (MPa), Sl = ds/dlam (exact kernel)."""
+    for i in range(S.shape[0]):
         xH = MOLAR_TO_X * 10.0 ** (-(pH0 + i * dpH))
-        for j in range(P.shape[1]):
-            J = math.exp(u0 + j * du)
-            p, dp = osmotic_pressure(J, xH, xplus + xH, Nv, chi, f, k)
-            P[i, j] = kT_v * p
-            Pu[i, j] = kT_v * dp * J
+        for j in range(S.shape[1]):
+            s, ds, bad = gel_exact_stress(lam_lo + j * dlam, gp, xH)
+            S[i, j] = s
+            Sl[i, j] = ds
 
 
 @njit(cache=True)
@@ -127,74 +130,51 @@ def ph_weights(pH, pH0, dpH, n_pH, w):
 
 
 @njit(cache=True)
-def pi_table(u, i0, w, u0, du, P, Pu):
-    """(Pi, dPi/du, inside) from the table; inside False when u is off the table."""
-    t = (u - u0) / du
-    n_u = P.shape[1]
-    if not (t >= 0.0 and t < n_u - 1):
+def stress_table(lam, i0, w, lam_lo, idl, dlam, S, Sl):
+    """(s, ds/dlam, inside) from the table; inside False when lam is off the table."""
+    t = (lam - lam_lo) * idl
+    if not (t >= 0.0 and t < S.shape[1] - 1):
         return 0.0, 0.0, False
     j = int(t)
-    s = t - j
-    s2 = s * s
-    s3 = s2 * s
-    h00 = 2.0 * s3 - 3.0 * s2 + 1.0
-    h10 = (s3 - 2.0 * s2 + s) * du
-    h01 = -2.0 * s3 + 3.0 * s2
-    h11 = (s3 - s2) * du
-    d00 = (6.0 * s2 - 6.0 * s) / du
-    d10 = 3.0 * s2 - 4.0 * s + 1.0
-    d01 = -d00
-    d11 = 3.0 * s2 - 2.0 * s
+    r = t - j
+    r2 = r * r
+    r3 = r2 * r
+    h00 = 2.0 * r3 - 3.0 * r2 + 1.0
+    h10 = (r3 - 2.0 * r2 + r) * dlam
+    h01 = 1.0 - h00
+    h11 = (r3 - r2) * dlam
+    d00 = (6.0 * r2 - 6.0 * r) * idl
+    d10 = 3.0 * r2 - 4.0 * r + 1.0
+    d11 = 3.0 * r2 - 2.0 * r
     val = 0.0
     der = 0.0
     for m in range(4):
         wm = w[m]
-        if wm == 0.0:
-            continue
-        i = i0 + m
-        a0 = P[i, j]
-        a1 = Pu[i, j]
-        b0 = P[i, j + 1]
-        b1 = Pu[i, j + 1]
-        val += wm * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
-        der += wm * (d00 * a0 + d10 * a1 + d01 * b0 + d11 * b1)
+        if wm != 0.0:
+            i = i0 + m
+            a0 = S[i, j]
+            a1 = Sl[i, j]
+            b0 = S[i, j + 1]
+            b1 = Sl[i, j + 1]
+            val += wm * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
+            der += wm * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
     return val, der, True
 
 
 @njit(cache=True)
-def gel_confined_stress(lam, gp, i0, w, xH, P, Pu, use_table):
-    """Axial nominal stress s (MPa), ds/dlam, and a bad flag (J <= 1 or lam <= 0).
+def gel_confined_stress(lam, gp, i0, w, xH, S, Sl, use_table):
+    """Axial nominal stress s (MPa), ds/dlam and a bad flag (J <= 1 or lam <= 0).
 
     ``gp`` is the gel parameter pack; (i0, w) the pH weights of the fibre's cell and
-    xH its normalised bath H+ (for the exact fallback). Bad points get the stress of
-    J clipped to 1 + 1e-9 (finite) so the caller can cut its step.
+    xH its normalised bath H+ (for the exact kernel, used off the table or when
+    ``use_table`` is False). Bad points get the stress of J clipped to 1 + 1e-9
+    (finite) so the caller can cut its step.
     """
-    G = gp[GP_G]
-    il0 = gp[GP_ILAM0]
-    il03 = gp[GP_ILAM03]
-    bad = False
-    if lam <= 1e-6:
-        lam = 1e-6
-        bad = True
-    u = gp[GP_LNLAM03] + math.log(lam)          # ln J, J = lam0^3 lam
-    if not (u > J_MIN_EXCESS):
-        u = J_MIN_EXCESS
-        bad = True
-    ok = False
-    Pi = 0.0
-    Piu = 0.0
     if use_table:
-        Pi, Piu, ok = pi_table(u, i0, w, gp[GP_U0], gp[GP_DU], P, Pu)
-    if not ok:
-        J = math.exp(u)
-        p, dp = osmotic_pressure(J, xH, gp[GP_XPLUS] + xH, gp[GP_NV], gp[GP_CHI],
-                                 gp[GP_F], gp[GP_K])
-        Pi = gp[GP_KTV] * p
-        Piu = gp[GP_KTV] * dp * J
-    il = 1.0 / lam
-    s = G * (lam * il0 - il03 * il) - Pi
-    ds = G * (il0 + il03 * il * il) - Piu * il
-    return s, ds, bad
+        s, ds, ok = stress_table(lam, i0, w, gp[GP_L0], gp[GP_IDL], gp[GP_DL], S, Sl)
+        if ok:
+            return s, ds, False
+    return gel_exact_stress(lam, gp, xH)
 
 
 @njit(cache=True)

@@ -9,13 +9,22 @@ with r' = (x_b - x_a) / L. Constant-curvature arcs are represented with an O(h^2
 chord error, no shear locking (reduced integration). Tangent: material part
 L B^T C B plus the geometric part L (N d2eps + Q d2gam), exact and symmetric.
 
-Solver (``copy_step``): one implicit quasi-static step of one copy of the scene.
-Newton with backtracking line search on the scaled residual; on failure the stimulus
-increment is halved (sub-steps; up to ``max_cut`` halvings) and re-grown after
-success. Committed state is read-only until every rod of the copy has converged
-through the whole step; then the end state is copied in. ``batch_step`` loops over a
-leading batch axis of B independent copies (one allocation of work arrays per call).
+Solver (``batch_step``, per copy of the leading batch axis): one implicit
+quasi-static step. Newton (``newton``) with the line search of
+``_linalg.line_search_next``; the first iteration of a (sub)step takes its geometric
+stiffness from the base state's equilibrated resultants (a gel stress jump puts a
+large unbalanced axial force into a slender rod, whose geometric stiffness would
+spoil the predictor); the last, converged evaluation builds no tangent. On failure
+the stimulus increment is halved (sub-steps, up to ``max_cut`` halvings) and re-grown
+after success. Trial, sub-step base and committed arrays are separate: a copy's
+committed arrays are written only when its whole step has converged. Work arrays are
+allocated once per ``batch_step`` call; the hot loops make no calls with array
+arguments per fibre (a non-inlined call costs ~10 ns per array in reference counting).
 Node 0 is clamped (bottom face of layer 0); a dead tip force acts at the last node.
+
+Measured (2 shared cores, warm, thread CPU time): one assembly of the 3 x 20 bending
+block at 2 elements per unit ~15 us (sections 11, elements 1-3, solve 4); one control
+step (1 Newton iteration) ~35-40 us, see ``experiments/bench_rom.py``.
 """
 import math
 
@@ -368,8 +377,8 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, 
                             E_inf, decay, gE, Et, e_s, h_s, e_t, h_t,
                             gp, P, Pu, gi0, gw, gxH, use_table,
                             sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
-                            g_s, g_t, hs_s, hs_t, st, sres, sr_s, Csec, res, rs, Kd, Ku, Kl, dx, S, piv,
-                            Cp, dp, opts)
+                            g_s, g_t, hs_s, hs_t, st, sres, sr_s, Csec, res, rs, Kd, Ku,
+                            Kl, dx, S, piv, Cp, dp, opts)
             it_total += it
             if ok:
                 for i in range(n):

@@ -26,7 +26,14 @@ It is not symmetric away from equilibrium (spin variations).
 Contact (gripper scenes): penalty between each node's tube of radius D/2 around the
 centreline and the rigid object (sphere or cylinder), frictionless; C1 force law
 f = k p^2 / (2 delta) for penetration p < delta, k (p - delta/2) beyond.
-The step logic (sub-steps, cut-back, commit) is the same as ``_planar.copy_step``.
+The step logic (sub-steps, cut-back, commit, first-iteration geometric stiffness) is
+the same as ``_planar.batch_step``; all rods of a copy (gripper fingers) share the
+stimulus and sub-step together; the tip force (scene frame) acts on every rod's tip.
+
+Measured (2 shared cores, warm, thread CPU time): one assembly of the 20-unit curling
+block (3 columns) at 2 elements per unit: kinematics 2 us, sections 16 us, element
+forces 2 us (+17 us with the tangent), 6 x 6 block solve 13 us; one control step
+(1 Newton iteration) ~80-90 us, see ``experiments/bench_rom.py``.
 """
 import math
 
@@ -158,15 +165,18 @@ def kinematics(X, q, g0, n_el, L, Psi, Lm, st):
         st[g, 2] -= 1.0
 
 
-# work-matrix slots (3 x 12 each) of ``element_forces``
+# Work-matrix slots of ``element_forces``: 3 x 9 matrices over the internal DOF columns
+# (x_a, theta_a, theta_b); every derivative below is odd in (x_a, x_b) (translations
+# enter only through x_b - x_a), so the x_b columns are minus the x_a ones.
 _THM, _DDX, _DW, _DG, _DK, _DN, _DM, _DNS, _DMU, _DV, _DPS, _DVP, _T1, _T2 = range(14)
 N_WK = 14
+NC = 9
 
 
 @njit(cache=True)
 def _hat_mul(v0, v1, v2, wk, ia, io, sign):
     """wk[io] += sign * v^ wk[ia]."""
-    for j in range(12):
+    for j in range(NC):
         a0, a1, a2 = wk[ia, 0, j], wk[ia, 1, j], wk[ia, 2, j]
         wk[io, 0, j] += sign * (v1 * a2 - v2 * a1)
         wk[io, 1, j] += sign * (v2 * a0 - v0 * a2)
@@ -174,10 +184,20 @@ def _hat_mul(v0, v1, v2, wk, ia, io, sign):
 
 
 @njit(cache=True)
+def _hat_set(v0, v1, v2, wk, ia, io, sign):
+    """wk[io] = sign * v^ wk[ia]."""
+    for j in range(NC):
+        a0, a1, a2 = wk[ia, 0, j], wk[ia, 1, j], wk[ia, 2, j]
+        wk[io, 0, j] = sign * (v1 * a2 - v2 * a1)
+        wk[io, 1, j] = sign * (v2 * a0 - v0 * a2)
+        wk[io, 2, j] = sign * (v0 * a1 - v1 * a0)
+
+
+@njit(cache=True)
 def _lm_mul(Lm, g, wk, ia, io, sign):
     """wk[io] += sign * Lm[g] wk[ia]."""
     for i in range(3):
-        for j in range(12):
+        for j in range(NC):
             wk[io, i, j] += sign * (Lm[g, i, 0] * wk[ia, 0, j] + Lm[g, i, 1] * wk[ia, 1, j]
                                     + Lm[g, i, 2] * wk[ia, 2, j])
 
@@ -187,7 +207,7 @@ def element_forces(X, g0, n_el, L, Psi, Lm, sres, sgeo, Csec, res, Kd, Ku, Kl, w
     """Add the element internal forces (and tangents) of elements g0.. to the rod's
     residual res (n, 6) and block tangent (Kd, Ku, Kl), from the section resultants
     sres[g] = (n, m) (material frame) and tangents Csec[g]; the geometric stiffness
-    uses the resultants ``sgeo`` (``sres`` for exact Newton). wk: (N_WK, 3, 12)."""
+    uses the resultants ``sgeo`` (``sres`` for exact Newton). wk: (N_WK, 3, NC)."""
     for e in range(n_el):
         g = g0 + e
         P0, P1, P2 = Psi[g, 0], Psi[g, 1], Psi[g, 2]
@@ -246,20 +266,15 @@ def element_forces(X, g0, n_el, L, Psi, Lm, sres, sgeo, Csec, res, Kd, Ku, Kl, w
             v0 = n1 * dx2 - n2 * dx1
             v1 = n2 * dx0 - n0 * dx2
             v2 = n0 * dx1 - n1 * dx0
-        for k in range(N_WK):
-            for i in range(3):
-                for j in range(12):
-                    wk[k, i, j] = 0.0
         iL = 1.0 / L
+        # dth_m = (dth_a + dth_b)/2 - h ps^ (dth_b - dth_a)
         for i in range(3):
-            wk[_DDX, i, i] = -1.0
-            wk[_DDX, i, 6 + i] = 1.0
-            wk[_DW, i, 3 + i] = -1.0
-            wk[_DW, i, 9 + i] = 1.0
+            for jj in range(NC):
+                wk[_THM, i, jj] = 0.0
+                wk[_DK, i, jj] = 0.0
             wk[_THM, i, 3 + i] = 0.5
-            wk[_THM, i, 9 + i] = 0.5
-        # dth_m: -(t4/2) ps^ (dth_b - dth_a): +h ps^ on a, -h ps^ on b
-        for blk in (3, 9):
+            wk[_THM, i, 6 + i] = 0.5
+        for blk in (3, 6):
             sg = 1.0 if blk == 3 else -1.0
             wk[_THM, 0, blk + 1] -= sg * h * p2
             wk[_THM, 0, blk + 2] += sg * h * p1
@@ -267,71 +282,75 @@ def element_forces(X, g0, n_el, L, Psi, Lm, sres, sgeo, Csec, res, Kd, Ku, Kl, w
             wk[_THM, 1, blk + 2] -= sg * h * p0
             wk[_THM, 2, blk + 0] -= sg * h * p1
             wk[_THM, 2, blk + 1] += sg * h * p0
-        # DG = L^-1 Lm^T (Ddx + dx^ Dthm)
+        # DG = L^-1 Lm^T (Ddx + dx^ Dthm),  Ddx = -I on the x_a columns
+        _hat_set(dx0, dx1, dx2, wk, _THM, _T1, 1.0)
         for i in range(3):
-            for j in range(12):
-                wk[_T1, i, j] = wk[_DDX, i, j]
-        _hat_mul(dx0, dx1, dx2, wk, _THM, _T1, 1.0)
+            wk[_T1, i, i] -= 1.0
         for i in range(3):
-            for j in range(12):
-                wk[_DG, i, j] = (Lm[g, 0, i] * wk[_T1, 0, j] + Lm[g, 1, i] * wk[_T1, 1, j]
-                                 + Lm[g, 2, i] * wk[_T1, 2, j]) * iL
-        # DK = L^-1 H^-1 Lm^T Dw  (Dw is +-I on the rotation columns)
-        for j in range(12):
-            if j < 3 or (6 <= j < 9):
-                continue
-            sgn = -1.0 if j < 6 else 1.0
-            col = j - 3 if j < 6 else j - 9
-            t0 = sgn * Lm[g, col, 0]
-            t1 = sgn * Lm[g, col, 1]
-            t2 = sgn * Lm[g, col, 2]
+            for jj in range(NC):
+                wk[_DG, i, jj] = (Lm[g, 0, i] * wk[_T1, 0, jj] + Lm[g, 1, i] * wk[_T1, 1, jj]
+                                  + Lm[g, 2, i] * wk[_T1, 2, jj]) * iL
+        # DK = L^-1 H^-1 Lm^T Dw,  Dw = -I on theta_a, +I on theta_b
+        for col in range(3):
+            t0 = -Lm[g, col, 0]
+            t1 = -Lm[g, col, 1]
+            t2 = -Lm[g, col, 2]
             pt = P0 * t0 + P1 * t1 + P2 * t2
-            wk[_DK, 0, j] = (ic * t0 - beta * P0 * pt) * iL
-            wk[_DK, 1, j] = (ic * t1 - beta * P1 * pt) * iL
-            wk[_DK, 2, j] = (ic * t2 - beta * P2 * pt) * iL
+            k0 = (ic * t0 - beta * P0 * pt) * iL
+            k1 = (ic * t1 - beta * P1 * pt) * iL
+            k2 = (ic * t2 - beta * P2 * pt) * iL
+            wk[_DK, 0, 3 + col] = k0
+            wk[_DK, 1, 3 + col] = k1
+            wk[_DK, 2, 3 + col] = k2
+            wk[_DK, 0, 6 + col] = -k0
+            wk[_DK, 1, 6 + col] = -k1
+            wk[_DK, 2, 6 + col] = -k2
         # Dn, Dm = C [DG; DK]
         for i in range(3):
-            for j in range(12):
+            for jj in range(NC):
                 a = 0.0
                 b = 0.0
                 for k in range(3):
-                    a += Csec[g, i, k] * wk[_DG, k, j] + Csec[g, i, 3 + k] * wk[_DK, k, j]
-                    b += Csec[g, 3 + i, k] * wk[_DG, k, j] + Csec[g, 3 + i, 3 + k] * wk[_DK, k, j]
-                wk[_DN, i, j] = a
-                wk[_DM, i, j] = b
+                    a += Csec[g, i, k] * wk[_DG, k, jj] + Csec[g, i, 3 + k] * wk[_DK, k, jj]
+                    b += Csec[g, 3 + i, k] * wk[_DG, k, jj] + Csec[g, 3 + i, 3 + k] * wk[_DK, k, jj]
+                wk[_DN, i, jj] = a
+                wk[_DM, i, jj] = b
         # Dns = -ns^ Dthm + Lm Dn
-        _hat_mul(n0, n1, n2, wk, _THM, _DNS, -1.0)
+        _hat_set(n0, n1, n2, wk, _THM, _DNS, -1.0)
         _lm_mul(Lm, g, wk, _DN, _DNS, 1.0)
-        # Dmu = -mu^ Dthm + Lm H^-1 Dm
-        for j in range(12):
-            pt = P0 * wk[_DM, 0, j] + P1 * wk[_DM, 1, j] + P2 * wk[_DM, 2, j]
-            wk[_T2, 0, j] = ic * wk[_DM, 0, j] - beta * P0 * pt
-            wk[_T2, 1, j] = ic * wk[_DM, 1, j] - beta * P1 * pt
-            wk[_T2, 2, j] = ic * wk[_DM, 2, j] - beta * P2 * pt
-        # + d(H^-1)/dPsi m: A_m dPsi with dPsi = L DK,
+        # Dmu = -mu^ Dthm + Lm (H^-1 Dm + A_m L DK), the last term from d(H^-1)/dPsi m:
         #   A_m = 2 ic' m Psi^T - 2 beta' (Psi.m) Psi Psi^T - beta (Psi.m) I - beta Psi m^T
         pmg = P0 * mg0 + P1 * mg1 + P2 * mg2
-        for j in range(12):
-            d0 = L * wk[_DK, 0, j]
-            d1 = L * wk[_DK, 1, j]
-            d2 = L * wk[_DK, 2, j]
+        for jj in range(NC):
+            pt = P0 * wk[_DM, 0, jj] + P1 * wk[_DM, 1, jj] + P2 * wk[_DM, 2, jj]
+            d0 = L * wk[_DK, 0, jj]
+            d1 = L * wk[_DK, 1, jj]
+            d2 = L * wk[_DK, 2, jj]
             a = P0 * d0 + P1 * d1 + P2 * d2
             bm = mg0 * d0 + mg1 * d1 + mg2 * d2
             c1 = 2.0 * dic * a
             c2 = 2.0 * dbeta * pmg * a + beta * bm
-            wk[_T2, 0, j] += c1 * mg0 - c2 * P0 - beta * pmg * d0
-            wk[_T2, 1, j] += c1 * mg1 - c2 * P1 - beta * pmg * d1
-            wk[_T2, 2, j] += c1 * mg2 - c2 * P2 - beta * pmg * d2
-        _hat_mul(u0, u1, u2, wk, _THM, _DMU, -1.0)
+            wk[_T2, 0, jj] = ic * wk[_DM, 0, jj] - beta * P0 * pt + c1 * mg0 - c2 * P0 \
+                - beta * pmg * d0
+            wk[_T2, 1, jj] = ic * wk[_DM, 1, jj] - beta * P1 * pt + c1 * mg1 - c2 * P1 \
+                - beta * pmg * d1
+            wk[_T2, 2, jj] = ic * wk[_DM, 2, jj] - beta * P2 * pt + c1 * mg2 - c2 * P2 \
+                - beta * pmg * d2
+        _hat_set(u0, u1, u2, wk, _THM, _DMU, -1.0)
         _lm_mul(Lm, g, wk, _T2, _DMU, 1.0)
-        # Dv = -dx^ Dns + ns^ Ddx
-        _hat_mul(dx0, dx1, dx2, wk, _DNS, _DV, -1.0)
-        _hat_mul(n0, n1, n2, wk, _DDX, _DV, 1.0)
+        # Dv = -dx^ Dns + ns^ Ddx   (ns^ Ddx = -ns^ on the x_a columns)
+        _hat_set(dx0, dx1, dx2, wk, _DNS, _DV, -1.0)
+        wk[_DV, 0, 1] += n2
+        wk[_DV, 0, 2] -= n1
+        wk[_DV, 1, 0] -= n2
+        wk[_DV, 1, 2] += n0
+        wk[_DV, 2, 0] += n1
+        wk[_DV, 2, 1] -= n0
         # Dps = -ps^ Dthm + L Lm DK
-        _hat_mul(p0, p1, p2, wk, _THM, _DPS, -1.0)
+        _hat_set(p0, p1, p2, wk, _THM, _DPS, -1.0)
         _lm_mul(Lm, g, wk, _DK, _DPS, L)
         # Dvp = -ps^ Dv + v^ Dps
-        _hat_mul(p0, p1, p2, wk, _DV, _DVP, -1.0)
+        _hat_set(p0, p1, p2, wk, _DV, _DVP, -1.0)
         _hat_mul(v0, v1, v2, wk, _DPS, _DVP, 1.0)
         # w = v x psi_s of the geometric resultants (for d(t4/2) w)
         w0 = v1 * p2 - v2 * p1
@@ -339,22 +358,33 @@ def element_forces(X, g0, n_el, L, Psi, Lm, sres, sgeo, Csec, res, Kd, Ku, Kl, w
         w2 = v0 * p1 - v1 * p0
         for i in range(3):
             wi = w0 if i == 0 else (w1 if i == 1 else w2)
-            for j in range(12):
-                kx = wk[_DNS, i, j]
-                kt = 0.5 * wk[_DV, i, j]
-                a = L * (P0 * wk[_DK, 0, j] + P1 * wk[_DK, 1, j] + P2 * wk[_DK, 2, j])
-                kp = h * wk[_DVP, i, j] + dt4 * a * wi
-                km = wk[_DMU, i, j]
-                if j < 6:
-                    Kd[e, i, j] -= kx
-                    Kl[e + 1, i, j] += kx
-                    Kd[e, 3 + i, j] += kt + kp - km
-                    Kl[e + 1, 3 + i, j] += kt - kp + km
-                else:
-                    Ku[e, i, j - 6] -= kx
-                    Kd[e + 1, i, j - 6] += kx
-                    Ku[e, 3 + i, j - 6] += kt + kp - km
-                    Kd[e + 1, 3 + i, j - 6] += kt - kp + km
+            for jj in range(NC):
+                kx = wk[_DNS, i, jj]
+                kt = 0.5 * wk[_DV, i, jj]
+                a = L * (P0 * wk[_DK, 0, jj] + P1 * wk[_DK, 1, jj] + P2 * wk[_DK, 2, jj])
+                kp = h * wk[_DVP, i, jj] + dt4 * a * wi
+                km = wk[_DMU, i, jj]
+                ka = kt + kp - km          # row theta_a
+                kb = kt - kp + km          # row theta_b
+                if jj < 3:                 # x_a column, and x_b = -x_a
+                    Kd[e, i, jj] -= kx
+                    Kl[e + 1, i, jj] += kx
+                    Kd[e, 3 + i, jj] += ka
+                    Kl[e + 1, 3 + i, jj] += kb
+                    Ku[e, i, jj] += kx
+                    Kd[e + 1, i, jj] -= kx
+                    Ku[e, 3 + i, jj] -= ka
+                    Kd[e + 1, 3 + i, jj] -= kb
+                elif jj < 6:               # theta_a column
+                    Kd[e, i, jj] -= kx
+                    Kl[e + 1, i, jj] += kx
+                    Kd[e, 3 + i, jj] += ka
+                    Kl[e + 1, 3 + i, jj] += kb
+                else:                      # theta_b column
+                    Ku[e, i, jj - 3] -= kx
+                    Kd[e + 1, i, jj - 3] += kx
+                    Ku[e, 3 + i, jj - 3] += ka
+                    Kd[e + 1, 3 + i, jj - 3] += kb
 
 
 @njit(cache=True)
@@ -593,7 +623,7 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
     sres = np.empty((n_g, 6))
     sr_s = np.empty((n_g, 6))
     Csec = np.empty((n_g, 6, 6))
-    wk = np.empty((N_WK, 3, 12))
+    wk = np.empty((N_WK, 3, NC))
     equil = opts[OP_EQUIL] != 0.0
     use_table = opts[OP_TABLE] != 0.0
     tau_T = opts[OP_TAUT]

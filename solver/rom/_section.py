@@ -30,8 +30,7 @@ from numba import njit
 
 from ..materials._smp_kernels import g_factor, log10_shift
 from ..materials.gel_params import MOLAR_TO_X
-from ._gel_fiber import (GP_DPH, GP_DU, GP_G, GP_ILAM0, GP_ILAM03, GP_LNLAM03, GP_PH0, GP_U0,
-                         gel_exact_stress, ph_weights)
+from ._gel_fiber import GP_DL, GP_DPH, GP_IDL, GP_L0, GP_PH0, gel_exact_stress, ph_weights
 
 # SMP parameter pack layout
 SP_EINF, SP_TG, SP_C1, SP_C2, SP_NU = 0, 1, 2, 3, 4
@@ -103,13 +102,10 @@ def sections(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
     (each such call costs ~10 ns per array in reference counting).
     """
     nb = decay.shape[1]
-    G = gp[GP_G]
-    il0 = gp[GP_ILAM0]
-    il03 = gp[GP_ILAM03]
-    lnl03 = gp[GP_LNLAM03]
-    u0 = gp[GP_U0]
-    du = gp[GP_DU]
-    n_u = P.shape[1]
+    lam_lo = gp[GP_L0]
+    dlam = gp[GP_DL]
+    idl = gp[GP_IDL]
+    n_l = P.shape[1]
     nbad = 0
     for g in range(g0, g0 + n_el):
         eps = st[g, 2]
@@ -147,40 +143,36 @@ def sections(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
                 k = ws * Et[z]
             wg = pt_wg[p]
             if wg != 0.0:
+                # confined gel: cubic Hermite in lam x cubic Lagrange in pH (_gel_fiber)
                 lam = 1.0 + e
                 ok = False
-                if use_table and lam > 1e-6:
-                    u = lnl03 + math.log(lam)
-                    t = (u - u0) / du
-                    if t >= 0.0 and t < n_u - 1:
-                        j = int(t)
-                        r = t - j
-                        r2 = r * r
-                        r3 = r2 * r
-                        h00 = 2.0 * r3 - 3.0 * r2 + 1.0
-                        h10 = (r3 - 2.0 * r2 + r) * du
-                        h01 = 1.0 - h00
-                        h11 = (r3 - r2) * du
-                        d00 = (6.0 * r2 - 6.0 * r) / du
-                        d10 = 3.0 * r2 - 4.0 * r + 1.0
-                        d11 = 3.0 * r2 - 2.0 * r
-                        Pi = 0.0
-                        Piu = 0.0
-                        i0 = gi0[c]
-                        for m in range(4):
-                            wm = gw[c, m]
-                            if wm != 0.0:
-                                i = i0 + m
-                                a0 = P[i, j]
-                                a1 = Pu[i, j]
-                                b0 = P[i, j + 1]
-                                b1 = Pu[i, j + 1]
-                                Pi += wm * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
-                                Piu += wm * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
-                        il = 1.0 / lam
-                        sg = G * (lam * il0 - il03 * il) - Pi
-                        dsg = G * (il0 + il03 * il * il) - Piu * il
-                        ok = True
+                t = (lam - lam_lo) * idl
+                if use_table and t >= 0.0 and t < n_l - 1:
+                    j = int(t)
+                    r = t - j
+                    r2 = r * r
+                    r3 = r2 * r
+                    h00 = 2.0 * r3 - 3.0 * r2 + 1.0
+                    h10 = (r3 - 2.0 * r2 + r) * dlam
+                    h01 = 1.0 - h00
+                    h11 = (r3 - r2) * dlam
+                    d00 = (6.0 * r2 - 6.0 * r) * idl
+                    d10 = 3.0 * r2 - 4.0 * r + 1.0
+                    d11 = 3.0 * r2 - 2.0 * r
+                    sg = 0.0
+                    dsg = 0.0
+                    i0 = gi0[c]
+                    for m in range(4):
+                        wm = gw[c, m]
+                        if wm != 0.0:
+                            i = i0 + m
+                            a0 = P[i, j]
+                            a1 = Pu[i, j]
+                            b0 = P[i, j + 1]
+                            b1 = Pu[i, j + 1]
+                            sg += wm * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
+                            dsg += wm * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
+                    ok = True
                 if not ok:
                     sg, dsg, bad = gel_exact_stress(lam, gp, gxH[c])
                     if bad:

@@ -1,10 +1,11 @@
 """Per-gel-parameter tables for the ROM's confined gel fibres (built once, cached).
 
-``gel_tables(params, ref_pH)`` returns the parameter pack and the osmotic-pressure and
-free-swelling tables used by ``_gel_fiber`` (see its docstring for the law). Grids:
-pH 0..14 every ``DPH`` (0.05) for Pi(u, pH); u = ln J from about ln 1.1 to ln 2e4 every
-``DU`` (0.02), shifted so that the reference J0 = lam0^3 is a node; ln J_free on pH 0..14 every ``JDPH`` (0.005). Building takes ~0.1 s
-per parameter set (about 2.3e5 Donnan solves); results are cached per process.
+``gel_tables(params, ref_pH)`` returns the parameter pack, the confined-stress tables
+S(lam, pH), dS/dlam and the free-swelling table used by ``_gel_fiber`` (see its
+docstring for the law). Grids: pH 0..14 every ``DPH`` (0.05); axial stretch lam from
+max(0.1, 1.1 / lam0^3) to ``LAM_MAX`` (2) every ``DLAM`` (0.002), lam = 1 on a node;
+ln J_free on pH 0..14 every ``JDPH`` (0.005). Building takes ~0.2-0.4 s per parameter
+set (~2.7e5 Donnan solves); results are cached per process.
 """
 from __future__ import annotations
 
@@ -18,29 +19,24 @@ from ..materials.gel_params import MOLAR_TO_X, GelParams
 from . import _gel_fiber as _gf
 
 DPH = 0.05
-DU = 0.02
-U_MIN = math.log(1.1)
-U_MAX = math.log(2e4)
+DLAM = 0.002
+LAM_MIN = 0.1
+LAM_MAX = 2.0
 JDPH = 0.005
 PH_MAX = 14.0
 
 
 @functools.lru_cache(maxsize=16)
 def gel_tables(params: GelParams, ref_pH: float):
-    """(gp, P, Pu, lnJfree) for ``params`` with the swollen reference at ``ref_pH``."""
+    """(gp, S, S_lam, lnJfree) for ``params`` with the swollen reference at ``ref_pH``."""
     lam0 = free_swelling_J_of(float(ref_pH), params) ** (1.0 / 3.0)
     xplus = MOLAR_TO_X * params.salt_molar
     k = MOLAR_TO_X * params.Ka
     n_pH = int(round(PH_MAX / DPH)) + 1
-    # put the reference J0 = lam0^3 on a grid node, so the reference (lam = 1 at a
-    # grid pH such as ref_pH = 2) is stress-free to round-off
-    u_ref = 3.0 * math.log(lam0)
-    u0 = u_ref - math.ceil((u_ref - U_MIN) / DU) * DU
-    n_u = int(math.ceil((U_MAX - u0) / DU)) + 1
-    P = np.empty((n_pH, n_u))
-    Pu = np.empty((n_pH, n_u))
-    _gf.build_pi_table(0.0, DPH, u0, DU, xplus, params.Nv, params.chi, params.f, k,
-                       params.kT_over_v_MPa, P, Pu)
+    lam_min = max(LAM_MIN, 1.1 / lam0 ** 3)
+    n_lo = int(math.floor((1.0 - lam_min) / DLAM))
+    lam_lo = 1.0 - n_lo * DLAM                       # lam = 1 is node n_lo
+    n_lam = n_lo + int(math.ceil((LAM_MAX - 1.0) / DLAM)) + 1
     lnJ = np.empty(int(round(PH_MAX / JDPH)) + 1)
     _gf.build_jfree_table(0.0, JDPH, xplus, params.Nv, params.chi, params.f, k, lnJ)
     gp = np.zeros(_gf.GP_SIZE)
@@ -54,13 +50,17 @@ def gel_tables(params: GelParams, ref_pH: float):
     gp[_gf.GP_KTV] = params.kT_over_v_MPa
     gp[_gf.GP_PH0] = 0.0
     gp[_gf.GP_DPH] = DPH
-    gp[_gf.GP_U0] = u0
-    gp[_gf.GP_DU] = DU
+    gp[_gf.GP_L0] = lam_lo
+    gp[_gf.GP_DL] = DLAM
+    gp[_gf.GP_IDL] = 1.0 / DLAM
     gp[_gf.GP_JPH0] = 0.0
     gp[_gf.GP_JDPH] = JDPH
     gp[_gf.GP_ILAM0] = 1.0 / lam0
     gp[_gf.GP_ILAM03] = lam0 ** -3
     gp[_gf.GP_LNLAM03] = 3.0 * math.log(lam0)
+    P = np.empty((n_pH, n_lam))
+    Pu = np.empty((n_pH, n_lam))
+    _gf.build_stress_table(0.0, DPH, lam_lo, DLAM, gp, P, Pu)
     for a in (gp, P, Pu, lnJ):
         a.setflags(write=False)
     return gp, P, Pu, lnJ

@@ -1,9 +1,22 @@
 """``RomModel``: holds the arrays of B copies of one scene's rods and calls the kernels.
 
-Stepping: ``step(pH_per_zone, T_per_zone, dt_s, tip_force_N=None)`` advances every
-(active) copy by one implicit quasi-static step of dt_s seconds with the bath at the
-given pH and temperature per zone (scalars, (n_zones,) or (B, n_zones)). A copy whose
-step fails keeps its committed state untouched and reports ``converged=False``.
+Stepping: ``step(pH_per_zone, T_per_zone, dt_s, tip_force_N=None, active=None)``
+advances every (active) copy by one implicit quasi-static step of dt_s seconds with the
+bath at the given pH and temperature per zone (scalars, (n_zones,) or (B, n_zones)) and
+returns a ``StepStatus`` (arrays ``converged``, ``iterations``, ``substeps`` of shape
+(B,); ``bool(status)`` is True when all converged). A copy whose step fails keeps its
+committed state untouched. ``reset(indices=None)`` returns copies to the stress-free
+straight reference at ``scene.ref_pH``; ``copy_state(src, dst)`` clones a copy.
+
+State accessors (leading batch axis B; R rods = gripper fingers, else 1; scene frame,
+mm, deg, K): ``node_positions_mm()`` (B, R, n_nodes, 3), ``centerline_mm(rod)``
+(B, Lv + 1, 3) at the layer interfaces, ``tip_position_mm()`` / ``tip_tangent()``
+(B, R, 3), ``bending_angle_deg()`` (B, R), ``curvature_per_mm()`` (B, R, n_el, 3)
+material (Kx, Ky, Kz) per element, ``gel_effective_pH()`` / ``gel_swelling_ratio()``
+(B, n_cells), ``temperatures_K()`` (B, n_zones), ``smp_modulus_MPa()`` (B, n_zones)
+effective modulus at the zone temperature, ``smp_locked_stress_MPa()`` (B,) RMS of the
+Maxwell-branch stress (what holds a locked shape), ``contact_force_N()`` (B, R),
+``time_s`` (B,).
 
 Time scales (physical units, for choosing an env's control interval):
 * gel swelling: tau_gel = R^2 / D per cell (R = mean gel radius, D = 5e-10 m^2/s by
@@ -17,7 +30,6 @@ Time scales (physical units, for choosing an env's control interval):
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -86,8 +98,10 @@ class RomModel:
         rule: fibre rule, 'compact' (default; exact for the SMP, degree-3 gel rule),
             'compact5' (degree-5 gel rule) or 'dense' (verification).
         exact_gel: evaluate the Donnan law at every gel fibre instead of the table.
-        newton_tol: residual tolerance, relative to E_0 * section area (force) and
-            E_0 * area * width (moment).
+        newton_tol: residual tolerance (max norm), relative to E_0 * section area for
+            forces and E_0 * area * width for moments (E_0: instantaneous SMP modulus).
+            The default 1e-10 leaves strain errors ~1e-10 and tip-position errors
+            ~1e-5 relative in the most flexible scenes; the closed-form tests use 1e-13.
         max_iterations, max_line_search, max_cutbacks: solver limits per (sub)step.
         T0_K: temperature of every zone after ``reset``.
     """
@@ -96,7 +110,7 @@ class RomModel:
                  equilibrium: bool = False, tau_gel_s: float | None = None,
                  gel_diffusivity_m2_s: float = 5e-10, tau_thermal_s: float = 0.0,
                  kernel: str = "auto", rule: str = "compact", exact_gel: bool = False,
-                 newton_tol: float = 1e-12, max_iterations: int = 25,
+                 newton_tol: float = 1e-10, max_iterations: int = 25,
                  max_line_search: int = 8, max_cutbacks: int = 12, T0_K: float = 295.0,
                  penalty_N_per_mm: float | None = None, penalty_onset_mm: float = 0.05):
         if not isinstance(scene, Scene):

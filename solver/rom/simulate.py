@@ -74,7 +74,7 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
               "finger_tip_position_mm": model.tip_position_mm()[0],
               "contact_force_N": model.contact_force_N()[0],
               "gel_effective_pH": model.gel_effective_pH()[0],
-              "model": model}
+              "node_positions_mm": model.node_positions_mm()[0]}
     return Result(model="rom", bending_angle_deg=float(model.bending_angle_deg()[0, 0]),
                   tip_position_mm=model.tip_position_mm()[0, 0],
                   centerline_mm=model.centerline_mm(0)[0],

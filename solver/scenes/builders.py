@@ -187,7 +187,9 @@ def gripper(n_fingers: int = 3, Lv: int = 8, xi_d_mm: float = 1.0, *,
     """2-4 curling fingers hanging from a palm (z = 0, pointing -z) around an object.
 
     Each finger is one curling column; its local -y axis points at the palm's axis so
-    it curls inward. The object sits on the axis, its centre half a finger below the palm.
+    it curls inward. The object sits on the palm's axis, its centre half a finger below
+    the palm: a sphere, or a cylinder coaxial with the palm (axis z, like a bottle
+    grasped from above), so the open fingers never start inside it.
     """
     n_fingers = check_int("n_fingers", n_fingers, 2, 4)
     Lv = check_int("Lv", Lv, 1, 200)
@@ -214,7 +216,7 @@ def gripper(n_fingers: int = 3, Lv: int = 8, xi_d_mm: float = 1.0, *,
         cells += _curl_cells(1, Lv, 0.0, xi_d_mm, d0_mm, D_mm, zones, finger=k,
                              n_segments=_nseg(n_segments, Lv))
     obj = RigidObject(object_shape, (0.0, 0.0, -0.5 * Lv * h_mm), float(object_radius_mm),
-                      (0.0, 1.0, 0.0) if object_shape == "cylinder" else (0.0, 0.0, 1.0),
+                      (0.0, 0.0, 1.0),
                       float(friction))
     return Scene("gripper", tuple(cells), 1, Lv, D_mm, h_mm, "square", gel, smp, ref_pH,
                  fingers=tuple(fingers), obj=obj)

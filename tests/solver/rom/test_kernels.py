@@ -37,7 +37,7 @@ def _res3(X, q):
     res, Kd = np.zeros((2, 6)), np.zeros((2, 6, 6))
     Ku, Kl = Kd.copy(), Kd.copy()
     _rod3d.element_forces(X, 0, 1, L, Psi, Lm, sres, sres, C0[None].copy(), res, Kd, Ku, Kl,
-                          True, np.zeros((_rod3d.N_WK, 3, 12)))
+                          True, np.zeros((_rod3d.N_WK, 3, _rod3d.NC)))
     K = np.block([[Kd[0], Ku[0]], [Kl[1], Kd[1]]])
     return res.ravel(), K
 

@@ -44,7 +44,7 @@ def run(model, pH, T=360.0, dt=1e9, F=None):
 @pytest.mark.parametrize("kernel", ["planar", "3d"])
 def test_homogeneous_column_stays_straight_and_elongates_by_the_section_balance(kernel):
     sc = column(10)
-    m = RomModel(sc, kernel=kernel, equilibrium=True)
+    m = RomModel(sc, kernel=kernel, equilibrium=True, newton_tol=1e-13)
     run(m, 6.0)
     E = get_smp_preset("pla").E_inf_MPa          # dt = 1e9 s at 360 K: fully relaxed
     R = 8.0
@@ -64,7 +64,7 @@ def test_eccentric_core_curvature_matches_linear_fibre_section():
     N = M = 0 of the linearised fibre section, solved as a 2x2 system."""
     off, R, pH = 1.5, 8.0, 4.0
     sc = column(4, 2 * R, (off, 0.0), gel=PAA_PAPER)
-    m = RomModel(sc, equilibrium=True)
+    m = RomModel(sc, equilibrium=True, newton_tol=1e-13)
     run(m, pH)
     Ew = get_smp_preset("pla").E_inf_MPa
     s0, Eg = (float(v) for v in gel_stress(1.0, pH, PAA_PAPER))
@@ -112,7 +112,7 @@ def test_constant_curvature_arc_and_convergence_order():
     errs = []
     for epu in (1, 2, 4):
         m = RomModel(column(Lv, 2 * R, (off, 0.0), smp=smp), elements_per_unit=epu,
-                     equilibrium=True, rule="compact5")
+                     equilibrium=True, rule="compact5", newton_tol=1e-13)
         run(m, pH)
         tip = m.tip_position_mm()[0, 0][[0, 2]]
         errs.append(np.linalg.norm(tip - ref) / np.linalg.norm(ref))
@@ -155,7 +155,7 @@ def test_planar_and_3d_kernels_agree():
     for sc in (scenes.bending_block(3, 6, 0.5, gel=VAL), scenes.ring(8, 1.0, gel=VAL)):
         out = []
         for kernel in ("planar", "3d"):
-            m = RomModel(sc, kernel=kernel, equilibrium=True)
+            m = RomModel(sc, kernel=kernel, equilibrium=True, newton_tol=1e-13)
             for pH, T in ((5.0, 360.0), (8.0, 360.0), (8.0, 295.0), (3.0, 295.0)):
                 run(m, pH, T, 600.0)
             out.append(m.centerline_mm()[0])
@@ -180,3 +180,19 @@ def test_batch_step_equals_single_steps(kernel):
     for b in range(B):
         np.testing.assert_array_equal(mb.node_positions_mm()[b], singles[b].node_positions_mm()[0])
         np.testing.assert_array_equal(mb.gel_effective_pH()[b], singles[b].gel_effective_pH()[0])
+
+
+def test_active_mask_reset_and_copy_state():
+    sc = scenes.bending_block(3, 4, 0.5, gel=VAL)
+    m = RomModel(sc, batch_size=3, equilibrium=True)
+    st = m.step(7.0, 360.0, 600.0, active=[True, False, True])
+    assert st.ok
+    P = m.node_positions_mm()
+    np.testing.assert_array_equal(P[0], P[2])
+    assert np.abs(P[1] - P[0]).max() > 1e-3          # copy 1 did not move
+    assert m.time_s.tolist() == [600.0, 0.0, 600.0]
+    m.copy_state(0, 1)
+    np.testing.assert_array_equal(m.node_positions_mm()[1], P[0])
+    m.reset([0])
+    assert m.bending_angle_deg()[0, 0] == 0.0 and m.bending_angle_deg()[2, 0] > 0.1
+    np.testing.assert_allclose(m.gel_effective_pH()[0], 2.0)
