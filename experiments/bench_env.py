@@ -1,7 +1,8 @@
 """Env throughput: steps/s of each env and of its vector env, beside Pendulum-v1.
 
 Run:  python -m experiments.bench_env [--out FILE.json] [--quick]
-Random actions, autoreset; warm JIT (one warm-up run first). Ratios are against
+Random actions, autoreset; warm JIT (one warm-up run first). "vector-2thr" rows split
+the batch over numba's threads (``parallel=True``). Ratios are against
 gymnasium's Pendulum-v1 measured in the same process, since the machine is noisy.
 """
 from __future__ import annotations
@@ -35,8 +36,9 @@ def single_rate(env_id, seconds):
     return n / (time.perf_counter() - t0)
 
 
-def vector_rate(env_id, N, seconds):
-    venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point")
+def vector_rate(env_id, N, seconds, parallel=False):
+    venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point",
+                        parallel=parallel)
     venv.reset(seed=0)
     acts = np.random.default_rng(0).uniform(-1, 1, (8, N) + venv.single_action_space.shape).astype(np.float32)
     for a in acts[:3]:
@@ -64,12 +66,13 @@ def main(argv=None):
         rows.append({"env": env_id, "mode": "single", "num_envs": 1, "steps_per_s": r,
                      "ratio_to_pendulum": r / pend})
         for N in Ns:
-            r = vector_rate(env_id, N, sec)
-            rows.append({"env": env_id, "mode": "vector", "num_envs": N, "steps_per_s": r,
-                         "ratio_to_pendulum": r / pend})
-    print(f"{'env':22s} {'mode':7s} {'N':>5s} {'env-steps/s':>12s} {'x Pendulum':>10s}")
+            for par in ((False, True) if N >= 256 else (False,)):
+                r = vector_rate(env_id, N, sec, par)
+                rows.append({"env": env_id, "mode": "vector-2thr" if par else "vector",
+                             "num_envs": N, "steps_per_s": r, "ratio_to_pendulum": r / pend})
+    print(f"{'env':22s} {'mode':11s} {'N':>5s} {'env-steps/s':>12s} {'x Pendulum':>10s}")
     for r in rows:
-        print(f"{r['env']:22s} {r['mode']:7s} {r['num_envs']:5d} {r['steps_per_s']:12.0f} "
+        print(f"{r['env']:22s} {r['mode']:11s} {r['num_envs']:5d} {r['steps_per_s']:12.0f} "
               f"{r['ratio_to_pendulum']:10.3f}")
     if args.out:
         with open(args.out, "w") as fh:

@@ -7,11 +7,8 @@ from gymnasium import spaces
 
 from solver._validate import check_choice, check_int, check_scalar
 
-from .core import OBS_CLIP, EnvCore
+from .core import OBS_CLIP, OBS_ORDER, EnvCore
 from .stimulus import StimulusRanges
-
-OBS_ORDER = ("curvature", "tip_position", "tip_tangent", "gel_swelling", "bath_pH",
-             "temperature", "smp_log_modulus", "target", "time")
 
 
 class MorphEnv(gym.Env):
@@ -38,13 +35,13 @@ class MorphEnv(gym.Env):
         self.core = EnvCore(scene, self.task, batch_size=1,
                             control_interval_s=control_interval_s, ranges=self.ranges,
                             tau_gel_s=tau_gel_s, tau_thermal_s=tau_thermal_s,
-                            elements_per_unit=elements_per_unit, stimulus_cost=stimulus_cost)
+                            elements_per_unit=elements_per_unit, stimulus_cost=stimulus_cost,
+                            time_horizon_steps=self.time_horizon_steps)
         self.obs_mode = obs_mode
         self.render_mode = render_mode
         nz = scene.n_zones
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2 * nz,), dtype=np.float32)
-        parts = self.core.observation(self.time_horizon_steps)
-        self._obs_sizes = {k: parts[k].shape[1] for k in OBS_ORDER}
+        self._obs_sizes = dict(self.core.sizes)
         if obs_mode == "dict":
             self.observation_space = spaces.Dict({
                 k: spaces.Box(-OBS_CLIP, OBS_CLIP, shape=(n,), dtype=np.float32)
@@ -63,22 +60,22 @@ class MorphEnv(gym.Env):
 
     # ------------------------------------------------------------------ helpers
     def _obs(self):
-        parts = self.core.observation(self.time_horizon_steps)
         if self.obs_mode == "dict":
+            parts = self.core.observation()
             return {k: parts[k][0] for k in OBS_ORDER}
-        return np.concatenate([parts[k][0] for k in OBS_ORDER])
+        return self.core.observation_array()[0].astype(np.float32)
 
     def _info(self, terms=None, status=None):
         c = self.core
         info = {"pH": c.pH[0].copy(), "T_K": c.T[0].copy(), "target": c.targets[0].copy(),
-                "locked": bool(c.locked()[0]), "time_s": float(c.model.time_s[0]),
-                "tip_position_mm": c.model.tip_position_mm()[0].copy()}
+                "locked": bool(c._locked[0]), "time_s": float(c.model._t[0]),
+                "tip_position_mm": c.tip[0].copy()}
         info.update(self.task_info())
         if terms is not None:
             info.update({k: float(v[0]) for k, v in terms.items()})
         if status is not None:
-            info["solver_converged"] = bool(status.converged[0])
-            info["solver_iterations"] = int(status.iterations[0])
+            info["solver_converged"] = bool(status[0])
+            info["solver_iterations"] = int(c._iters[0])
         return info
 
     def task_info(self) -> dict:

@@ -1,20 +1,27 @@
 """Batched episode logic shared by the single envs and the vector env.
 
-One ``EnvCore`` steps B copies of a scene through one ``RomModel`` call per control
-step. A single env is the B = 1 case of the same code, which is why the vector env
-matches N single envs step for step.
+One ``EnvCore`` steps B copies of a scene through one ``RomModel`` kernel call per
+control step. A single env is the B = 1 case of the same code, which is why the vector
+env matches N single envs step for step. The per-step work outside the ROM (action
+mapping, observation packing, stimulus cost) runs in the numba kernels of ``_envk``
+and ``_observe`` on preallocated arrays.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from solver.materials import _smp_kernels as _smpk
 from solver.materials.smp_params import get_smp_preset
 from solver.rom import RomModel
+from solver.rom._gel_fiber import jfree_ln
 
-from .stimulus import StimulusRanges, action_to_stimulus
+from . import _envk, _observe
+from .stimulus import StimulusRanges
 
 OBS_CLIP = 10.0          # every observation entry is clipped to [-OBS_CLIP, OBS_CLIP]
 FAILURE_PENALTY = 10.0   # reward on a step whose solver failed (the episode is truncated)
+OBS_ORDER = ("curvature", "tip_position", "tip_tangent", "gel_swelling", "bath_pH",
+             "temperature", "smp_log_modulus", "target", "time")
 
 
 class EnvCore:
@@ -22,28 +29,51 @@ class EnvCore:
 
     def __init__(self, scene, task, *, batch_size: int, control_interval_s: float,
                  ranges: StimulusRanges, tau_gel_s: float | None, tau_thermal_s: float,
-                 elements_per_unit: int = 1, stimulus_cost: float = 0.02):
-        self.scene = scene
-        self.task = task
-        self.B = batch_size
+                 elements_per_unit: int = 1, stimulus_cost: float = 0.02,
+                 time_horizon_steps: int = 40, parallel: bool = False):
+        self.scene, self.task, self.B = scene, task, batch_size
         self.dt = float(control_interval_s)
         self.ranges = ranges
         self.nz = scene.n_zones
         self.stimulus_cost = float(stimulus_cost)
-        self.model = RomModel(scene, batch_size=batch_size, equilibrium=False,
-                              tau_gel_s=tau_gel_s, tau_thermal_s=tau_thermal_s,
-                              elements_per_unit=elements_per_unit, T0_K=ranges.T_max_K)
+        self.horizon = int(time_horizon_steps)
+        m = self.model = RomModel(scene, batch_size=batch_size, equilibrium=False,
+                                  tau_gel_s=tau_gel_s, tau_thermal_s=tau_thermal_s,
+                                  elements_per_unit=elements_per_unit, T0_K=ranges.T_max_K,
+                                  parallel=parallel)
         self.smp = get_smp_preset(scene.smp)
-        self.pH = np.full((self.B, self.nz), float(scene.ref_pH))
-        self.T = np.full((self.B, self.nz), ranges.T_max_K)
-        self.targets = np.zeros((self.B, task.target_dim))
-        self.steps = np.zeros(self.B, dtype=np.int64)
+        B, nz = self.B, self.nz
+        self.pH = np.full((B, nz), float(scene.ref_pH))
+        self.T = np.full((B, nz), ranges.T_max_K)
+        self._pH_new, self._T_new = np.empty((B, nz)), np.empty((B, nz))
+        self.targets = np.zeros((B, task.target_dim))
+        self.steps = np.zeros(B, dtype=np.int64)
         self.zone_of_cell = scene.zone_of_cell()
+        R, n_el = m.n_rods, m.n_el
+        self.tip, self.tan = np.zeros((B, R, 3)), np.zeros((B, R, 3))
+        self.kap = np.zeros((B, R, n_el, 2))
+        self.swell = np.zeros((B, scene.n_cells))
+        self._Wz = np.zeros((scene.n_cells, nz))          # cell -> zone mean weights
+        self._Wz[np.arange(scene.n_cells), self.zone_of_cell] = 1.0
+        self._Wz /= np.maximum(self._Wz.sum(axis=0, keepdims=True), 1.0)
+        gp = m.gp
+        pH0, dpH = float(gp[12]), float(gp[13])
+        self._gel_tab = (pH0, dpH, m.lnJ, float(jfree_ln(float(scene.ref_pH), pH0, dpH, m.lnJ)))
+        self._E, self._logE = np.zeros(B * nz), np.zeros(B * nz)
+        self._spent, self._locked = np.zeros(B), np.zeros(B, dtype=np.bool_)
+        self._dt = np.full(B, self.dt)
+        self._F = np.ascontiguousarray(np.broadcast_to(np.asarray(scene.tip_force_N, float), (B, 3)))
+        self._conv = np.zeros(B, dtype=np.bool_)
+        self._iters = np.zeros(B, dtype=np.int64)
+        self._nsub = np.zeros(B, dtype=np.int64)
+        self.sizes = _envk.part_sizes(R, n_el, nz, task.target_dim)
+        self.obs = np.zeros((B, sum(self.sizes.values())), dtype=np.float64)
+        self.refresh()
 
     # ------------------------------------------------------------------ episode
     def reset(self, idx, rngs) -> None:
-        """Start copies ``idx`` (array of indices) straight, rubbery, at the reference pH;
-        draw each one's target from its own generator ``rngs[i]``."""
+        """Start copies ``idx`` straight, rubbery, at the reference pH; draw each one's
+        target from its own generator ``rngs[i]``."""
         idx = np.asarray(idx, dtype=np.int64)
         if idx.size == 0:
             return
@@ -53,64 +83,78 @@ class EnvCore:
         self.steps[idx] = 0
         for i in idx:
             self.targets[i] = self.task.sample_target(rngs[i])
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Read the model's raw state into tip, tan, kap, swell and the stimulus state."""
+        m, s = self.model, self.model.sec
+        if m.kernel == "planar":
+            _observe.planar_state(m._Q, m.iu, s.Le, s.rod_rot, s.rod_origin, s.axis_offset,
+                                  self.tip, self.tan, self.kap)
+        else:
+            _observe.rod3d_state(m._X, m._q, s.Le, s.rod_rot, s.rod_origin, s.axis_offset,
+                                 self.tip, self.tan, self.kap)
+        pH0, dpH, lnJ, ref = self._gel_tab
+        _observe.swelling_ratio(m._pH, pH0, dpH, lnJ, ref, self.swell)
+        r = self.ranges
+        _envk.stimulus_state(self.pH, self.T, r.pH_min, r.pH_max, r.T_min_K, r.T_max_K,
+                             self.smp.Tg_K - 10.0, self._spent, self._locked)
 
     def step(self, actions: np.ndarray, active: np.ndarray):
         """Advance active copies by one control interval. Returns (reward, success,
-        failed, terms) with (B,) arrays and a dict of (B,) reward terms."""
-        pH, T = action_to_stimulus(actions, self.nz, self.ranges, self.pH, self.T)
-        pH = np.clip(pH, 0.0, 14.0)
-        status = self.model.step(pH, T, self.dt, active=active)
-        failed = active & ~status.converged
-        ok = active & status.converged
-        self.pH[ok] = pH[ok]
-        self.T[ok] = T[ok]
-        self.steps[active] += 1
+        failed, terms, converged) with (B,) arrays and a dict of (B,) reward terms."""
+        r = self.ranges
+        a = np.ascontiguousarray(actions, dtype=np.float64)
+        _envk.map_actions(a, self.nz, r.pH_min, r.pH_max, r.T_min_K, r.T_max_K,
+                          r.max_dpH_per_step, r.max_dT_K_per_step, self.pH, self.T,
+                          self._pH_new, self._T_new)
+        act = np.ascontiguousarray(active, dtype=np.bool_)
+        self._conv[:] = False
+        # inputs are valid by construction, so call the kernel without re-validating
+        self.model._run(self._pH_new, self._T_new, self._dt, self._F, act, self._conv,
+                        self._iters, self._nsub)
+        conv = self._conv | ~act
+        failed = act & ~conv
+        ok = act & conv
+        self.pH[ok] = self._pH_new[ok]
+        self.T[ok] = self._T_new[ok]
+        self.steps[act] += 1
+        self.refresh()
         terms, success = self.task.evaluate(self)
-        spent = self.stimulus_spent()
-        terms["reward_stimulus"] = -self.stimulus_cost * spent
+        terms["reward_stimulus"] = -self.stimulus_cost * self._spent
         reward = sum(terms.values())
         reward = np.where(failed, -FAILURE_PENALTY, reward)
         terms["solver_failure"] = failed.astype(np.float64)
-        return reward, success & ok, failed, terms, status
+        return reward, success & ok, failed, terms, conv
 
     # ------------------------------------------------------------------ state
     def stimulus_spent(self) -> np.ndarray:
-        """Mean normalised stimulus above the resting bath (low pH, cold), in [0, 1]."""
-        r = self.ranges
-        u_pH = (self.pH - r.pH_min) / (r.pH_max - r.pH_min)
-        u_T = (self.T - r.T_min_K) / (r.T_max_K - r.T_min_K)
-        return 0.5 * (np.clip(u_pH, 0, 1).mean(axis=1) + np.clip(u_T, 0, 1).mean(axis=1))
+        """(B,) mean normalised stimulus above the resting bath (low pH, cold), 0..1."""
+        return self._spent.copy()
 
     def locked(self) -> np.ndarray:
         """(B,) every zone at least 10 K below the SMP's glass transition."""
-        return np.all(self.T <= self.smp.Tg_K - 10.0, axis=1)
+        return self._locked.copy()
 
-    def zone_mean(self, per_cell: np.ndarray) -> np.ndarray:
-        """(B, n_cells) -> (B, n_zones) mean over each zone's cells."""
-        out = np.zeros((per_cell.shape[0], self.nz))
-        cnt = np.bincount(self.zone_of_cell, minlength=self.nz).astype(float)
-        for z in range(self.nz):
-            out[:, z] = per_cell[:, self.zone_of_cell == z].mean(axis=1) if cnt[z] else 0.0
+    def observation_array(self) -> np.ndarray:
+        """(B, n) float64 observation, parts in ``OBS_ORDER``, clipped to +-OBS_CLIP."""
+        r, m, p = self.ranges, self.model, self.smp
+        _smpk.effective_modulus_many(self.T.reshape(-1), p.Tg_K, p.C1, p.C2_K, p.E_inf_MPa,
+                                     m.pE, m.ptau, p.t_obs_s, self._E)
+        _envk.log_moduli(self._E, self._logE)
+        tobs = np.ascontiguousarray(self.task.target_obs(self.targets), dtype=np.float64)
+        _envk.pack_observation(self.kap, self.tip, self.tan, self.swell, self._Wz, self.pH,
+                               self.T, self._logE, tobs, self.steps, self.horizon,
+                               self.scene.length_mm, r.pH_min, r.pH_max, r.T_min_K, r.T_max_K,
+                               OBS_CLIP, self.obs)
+        return self.obs
+
+    def observation(self) -> dict[str, np.ndarray]:
+        """Named observation parts, each (B, k) float32."""
+        full = self.observation_array().astype(np.float32)
+        out, k = {}, 0
+        for name in OBS_ORDER:
+            n = self.sizes[name]
+            out[name] = full[:, k:k + n]
+            k += n
         return out
-
-    def observation(self, max_steps: int) -> dict[str, np.ndarray]:
-        """Named observation parts, each (B, k) and normalised to O(1)."""
-        m, r, L = self.model, self.ranges, self.scene.length_mm
-        kappa = m.curvature_per_mm()                         # (B, R, n_el, 3)
-        kap = (kappa[..., :2] * L).reshape(self.B, -1)       # bending curvatures x L
-        tip = (m.tip_position_mm() / L).reshape(self.B, -1)
-        tan = m.tip_tangent().reshape(self.B, -1)
-        swell = self.zone_mean(m.gel_swelling_ratio()) - 1.0
-        T_n = 2.0 * (self.T - r.T_min_K) / (r.T_max_K - r.T_min_K) - 1.0
-        pH_n = 2.0 * (self.pH - r.pH_min) / (r.pH_max - r.pH_min) - 1.0
-        E = np.log10(np.maximum(m.smp_modulus_MPa(), 1e-6)) - 2.0
-        parts = {
-            "curvature": kap, "tip_position": tip, "tip_tangent": tan,
-            "gel_swelling": swell * 5.0, "bath_pH": pH_n, "temperature": T_n,
-            "smp_log_modulus": E, "target": self.task.target_obs(self.targets),
-            "time": (self.steps / max(max_steps, 1))[:, None] * 2.0 - 1.0,
-        }
-        for k, v in parts.items():
-            parts[k] = np.clip(np.nan_to_num(v, nan=0.0, posinf=OBS_CLIP, neginf=-OBS_CLIP),
-                               -OBS_CLIP, OBS_CLIP).astype(np.float32)
-        return parts

@@ -60,11 +60,11 @@ class BendTask:
         return targets / abs(self.phi_max)
 
     def angle(self, core) -> np.ndarray:
-        return signed_plane_angle_deg(core.model.tip_tangent()[:, 0], self.plane)
+        return signed_plane_angle_deg(core.tan[:, 0], self.plane)
 
     def evaluate(self, core):
         err = np.abs(self.angle(core) - core.targets[:, 0])
-        success = (err <= self.tol) & core.locked()
+        success = (err <= self.tol) & core._locked
         terms = {"reward_tracking": -err / abs(self.phi_max),
                  "reward_success": SUCCESS_BONUS * success}
         return terms, success
@@ -110,15 +110,15 @@ class CurlTask:
         return targets
 
     def errors(self, core):
-        tip = core.model.tip_position_mm()[:, 0] / self.L
-        tan = core.model.tip_tangent()[:, 0]
+        tip = core.tip[:, 0] / self.L
+        tan = core.tan[:, 0]
         d = np.linalg.norm(tip - core.targets[:, :3], axis=1)
         c = np.clip(np.sum(tan * core.targets[:, 3:], axis=1), -1.0, 1.0)
         return d, c
 
     def evaluate(self, core):
         d, c = self.errors(core)
-        success = (d <= self.pos_tol) & (c >= self.cos_tol) & core.locked()
+        success = (d <= self.pos_tol) & (c >= self.cos_tol) & core._locked
         terms = {"reward_position": -d, "reward_orientation": -0.5 * (1.0 - c),
                  "reward_success": SUCCESS_BONUS * success}
         return terms, success
@@ -153,7 +153,7 @@ class GraspTask:
         touching = fc > self.fmin
         enclose = touching.mean(axis=1)
         capacity = self.mu * fc.sum(axis=1)
-        pull_on = core.locked()
+        pull_on = core._locked
         hold = pull_on & touching.all(axis=1) & (capacity >= self.F_pull)
         terms = {"reward_enclose": enclose,
                  "reward_contact": np.minimum(capacity / max(self.F_pull, 1e-9), 1.0),

@@ -11,7 +11,6 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .base import OBS_ORDER
 from .core import EnvCore
 
 
@@ -23,7 +22,8 @@ class MorphVectorEnv(VectorEnv):
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int = 40, render_mode=None,
-                 **kwargs):
+                 parallel: bool = False, **kwargs):
+        """``parallel=True`` splits the batch over numba's threads (bit-identical)."""
         proto = self.env_cls(render_mode=None, **kwargs)
         self.proto = proto
         self.num_envs = int(num_envs)
@@ -35,7 +35,9 @@ class MorphVectorEnv(VectorEnv):
                             tau_gel_s=kwargs.get("tau_gel_s"),
                             tau_thermal_s=kwargs.get("tau_thermal_s", 0.0),
                             elements_per_unit=kwargs.get("elements_per_unit", 1),
-                            stimulus_cost=c.stimulus_cost)
+                            stimulus_cost=c.stimulus_cost,
+                            time_horizon_steps=proto.time_horizon_steps,
+                            parallel=parallel)
         self.obs_mode = proto.obs_mode
         self.single_action_space = proto.action_space
         self.single_observation_space = proto.observation_space
@@ -45,10 +47,9 @@ class MorphVectorEnv(VectorEnv):
         self._prev_done = np.zeros(self.num_envs, dtype=bool)
 
     def _obs(self):
-        parts = self.core.observation(self.proto.time_horizon_steps)
         if self.obs_mode == "dict":
-            return {k: parts[k] for k in OBS_ORDER}
-        return np.concatenate([parts[k] for k in OBS_ORDER], axis=1)
+            return self.core.observation()
+        return self.core.observation_array().astype(np.float32)
 
     def reset(self, *, seed=None, options=None):
         if seed is None:

@@ -10,7 +10,13 @@ ramped linearly over the step, automatic cut-back).
 Post-processing, shared with the ROM's definitions: the centerline point of layer
 interface j is the area-weighted centroid of the deformed interface section (plane
 z = j h of the reference); the tip tangent is the unit normal of the deformed top
-face (area-weighted average of its quad normals).
+face (area-weighted average of its quad normals; the sum of a patch's area vectors
+depends only on its boundary loop, so this is the tilt of the top face's outer
+perimeter and is insensitive to the gel's bulge inside it).
+
+``Result.history`` rows (one per completed step): time_s, pH, T_K, bending_angle_deg,
+tip_position_mm, tip_tangent (unit, 3), converged, iterations (Newton, incl. failed
+attempts), n_cuts, wall_time_s and the solver's t_assembly_s / t_factor_s / t_solve_s.
 """
 from __future__ import annotations
 
@@ -38,7 +44,9 @@ def scene_mesh(scene: Scene, mesh_size_mm: float, **counts):
                             D_mm=scene.D_mm, h_mm=scene.h_mm, **counts)
 
 
-def build_solver(scene: Scene, mesh, *, T0_K: float, element="auto", linear_solver="auto"):
+def build_solver(scene: Scene, mesh, *, T0_K, element="auto", linear_solver="auto"):
+    """FEMSolver of ``mesh`` with the scene's gel / SMP laws and the base face clamped.
+    ``T0_K``: initial temperature, scalar or one value per element (mesh order)."""
     mats = {0: GelAdapter(scene.gel, ref_pH=scene.ref_pH),
             1: SMPAdapter.from_params(get_smp_preset(scene.smp))}
     sol = FEMSolver.from_mesh(mesh, mats, element=element, linear_solver=linear_solver,
@@ -86,12 +94,15 @@ def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
     mesh = scene_mesh(scene, mesh_size_mm, **mesh_counts)
     nz = scene.n_zones
     zc = scene.zone_of_cell()
-    T0 = float(protocol.steps[0].T_per_zone(nz)[0])
+    # initial temperature per element = the first step's (so step 1 has no T ramp); per
+    # zone, not zone 0's value everywhere
+    T0 = protocol.steps[0].T_per_zone(nz)[zc][mesh.cell_index]
     sol = build_solver(scene, mesh, T0_K=T0, element=element, linear_solver=linear_solver)
     planes = [_face_quads(mesh, j * scene.h_mm) for j in range(scene.Lv + 1)]
     top = mesh.top
     hist = {k: [] for k in ("time_s", "pH", "T_K", "bending_angle_deg", "tip_position_mm",
-                            "converged", "iterations", "wall_time_s")}
+                            "tip_tangent", "converged", "iterations", "n_cuts", "wall_time_s",
+                            "t_assembly_s", "t_factor_s", "t_solve_s")}
     converged, message = True, ""
     vtu = Path(vtu_dir) if vtu_dir is not None else None
     if vtu is not None:
@@ -118,9 +129,14 @@ def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
         hist["T_K"].append(step.T_per_zone(nz))
         hist["bending_angle_deg"].append(tip_angle_deg(n_tip))
         hist["tip_position_mm"].append(c_tip)
+        hist["tip_tangent"].append(n_tip)
         hist["converged"].append(True)
         hist["iterations"].append(st.iterations)
+        hist["n_cuts"].append(st.n_cuts)
         hist["wall_time_s"].append(st.wall_time_s)
+        hist["t_assembly_s"].append(st.t_assembly_s)
+        hist["t_factor_s"].append(st.t_factor_s)
+        hist["t_solve_s"].append(st.t_solve_s)
         if vtu is not None:
             sol.write_vtu(str(vtu / f"step_{k:03d}.vtu"))
     x = sol.deformed_nodes()

@@ -104,6 +104,10 @@ class RomModel:
             ~1e-5 relative in the most flexible scenes; the closed-form tests use 1e-13.
         max_iterations, max_line_search, max_cutbacks: solver limits per (sub)step.
         T0_K: temperature of every zone after ``reset``.
+        parallel: step batches of >= PARALLEL_MIN_BATCH copies on all numba threads
+            (bit-identical to the serial loop: each copy is computed alone). Off by
+            default: on the 2-core dev machine under load it was slower (measure with
+            ``python -m experiments.bench_env``).
     """
 
     def __init__(self, scene: Scene, *, batch_size: int = 1, elements_per_unit: int = 2,
@@ -112,7 +116,8 @@ class RomModel:
                  kernel: str = "auto", rule: str = "compact", exact_gel: bool = False,
                  newton_tol: float = 1e-10, max_iterations: int = 25,
                  max_line_search: int = 8, max_cutbacks: int = 12, T0_K: float = 295.0,
-                 penalty_N_per_mm: float | None = None, penalty_onset_mm: float = 0.05):
+                 penalty_N_per_mm: float | None = None, penalty_onset_mm: float = 0.05,
+                 parallel: bool = False):
         if not isinstance(scene, Scene):
             raise ValueError(f"scene={scene!r} must be a solver.scenes.Scene")
         self.scene = scene
@@ -121,6 +126,7 @@ class RomModel:
         check_choice("kernel", kernel, ("auto", "planar", "3d"))
         check_choice("rule", rule, ("compact", "compact5", "dense"))
         self.equilibrium = bool(equilibrium)
+        self.parallel = bool(parallel)
         self.tau_thermal_s = check_scalar("tau_thermal_s", tau_thermal_s, 0.0, 1e9)
         self.T0_K = check_scalar("T0_K", T0_K, *T_RANGE_K)
         if kernel == "auto":
@@ -303,6 +309,16 @@ class RomModel:
             conv[~act] = True
         return StepStatus(conv, iters, nsub)
 
+    #: smallest batch split across threads (below it thread start-up costs more)
+    PARALLEL_MIN_BATCH = 16
+
+    def _n_chunks(self) -> int:
+        """Chunks for the multi-core path: one per numba thread for large batches."""
+        if self.B < self.PARALLEL_MIN_BATCH or not self.parallel:
+            return 1
+        import numba
+        return int(min(numba.get_num_threads(), self.B))
+
     def _static_args(self):
         s = self.sec
         if self.kernel == "planar":
@@ -319,6 +335,19 @@ class RomModel:
     def _run(self, pH, T, dt, F, act, conv, iters, nsub):
         if self._args is None:
             self._args = self._static_args()
+        nch = self._n_chunks()
+        if nch > 1:
+            from . import _parallel
+            if self.kernel == "planar":
+                _parallel.planar_chunks(nch, self._Q, self._e, self._h, self._g, self._hs,
+                                        self._sr, self._pH, self._T, self._F, self._t, pH, T,
+                                        dt, F, act, *self._args, conv, iters, nsub)
+            else:
+                _parallel.rod3d_chunks(nch, self._X, self._q, self._fc, self._e, self._h,
+                                       self._g, self._hs, self._sr, self._pH, self._T,
+                                       self._F, self._t, pH, T, dt, F, act, *self._args,
+                                       conv, iters, nsub)
+            return
         if self.kernel == "planar":
             _planar.batch_step(self._Q, self._e, self._h, self._g, self._hs, self._sr, self._pH,
                                self._T,
