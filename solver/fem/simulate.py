@@ -72,14 +72,35 @@ def _face_quads(mesh, z0):
     return q[np.sort(first)]
 
 
-def section_centroid(x, quads):
-    """Area-weighted centroid and area-weighted unit normal of a deformed quad set."""
-    p = x[quads]                                   # (k, 4, 3)
-    n = 0.5 * np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])   # area vectors
-    a = np.linalg.norm(n, axis=1)
-    c = (p.mean(axis=1) * a[:, None]).sum(0) / a.sum()
-    nrm = n.sum(0)
-    return c, nrm / np.linalg.norm(nrm)
+def plane_weights(X, quads):
+    """Nodes of a reference face set and their lumped reference areas (quarter of each
+    quad's area per corner): the Lagrangian weights of section averages."""
+    p = X[quads]
+    a = 0.5 * np.linalg.norm(np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]), axis=1)
+    nodes, inv = np.unique(quads.ravel(), return_inverse=True)
+    w = np.bincount(inv, weights=np.repeat(0.25 * a, 4), minlength=nodes.size)
+    return nodes, w
+
+
+def section_centroid(x, plane):
+    """Reference-area-weighted centroid of a deformed section and the unit normal of its
+    weighted least-squares plane (the smallest principal axis of the weighted point
+    cloud), oriented along the section's mean area vector.
+
+    Reference weights and a plane fit keep the free top's local gel bulge from tilting
+    or shifting the section the way a deformed-area average would."""
+    nodes, w, quads = plane
+    p = x[nodes]
+    c = (w[:, None] * p).sum(0) / w.sum()
+    d = p - c
+    C = (w[:, None, None] * d[:, :, None] * d[:, None, :]).sum(0)
+    _, vec = np.linalg.eigh(C)
+    n = vec[:, 0]
+    q = x[quads]
+    area = np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1]).sum(0)
+    if n @ area < 0:
+        n = -n
+    return c, n / np.linalg.norm(n)
 
 
 def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
@@ -98,7 +119,10 @@ def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
     # zone, not zone 0's value everywhere
     T0 = protocol.steps[0].T_per_zone(nz)[zc][mesh.cell_index]
     sol = build_solver(scene, mesh, T0_K=T0, element=element, linear_solver=linear_solver)
-    planes = [_face_quads(mesh, j * scene.h_mm) for j in range(scene.Lv + 1)]
+    planes = []
+    for j in range(scene.Lv + 1):
+        q = _face_quads(mesh, j * scene.h_mm)
+        planes.append(plane_weights(mesh.nodes, q) + (q,))
     top = mesh.top
     hist = {k: [] for k in ("time_s", "pH", "T_K", "bending_angle_deg", "tip_position_mm",
                             "tip_tangent", "converged", "iterations", "n_cuts", "wall_time_s",
