@@ -71,6 +71,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .._kernels3 import inv3 as _inv3
+
 XI_NODES = np.array([[-1., -1., -1.], [1., -1., -1.], [1., 1., -1.], [-1., 1., -1.],
                      [-1., -1., 1.], [1., -1., 1.], [1., 1., 1.], [-1., 1., 1.]])
 _G = 1.0 / math.sqrt(3.0)
@@ -93,27 +95,6 @@ def shape_hex8(xi, eta, zeta, N, dN):
         dN[a, 0] = 0.125 * xa * fy * fz
         dN[a, 1] = 0.125 * ya * fx * fz
         dN[a, 2] = 0.125 * za * fx * fy
-
-
-@njit(cache=True)
-def _inv3(A, out):
-    a, b, c = A[0, 0], A[0, 1], A[0, 2]
-    d, e, f = A[1, 0], A[1, 1], A[1, 2]
-    g, h, i = A[2, 0], A[2, 1], A[2, 2]
-    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    if det == 0.0:
-        return 0.0
-    r = 1.0 / det
-    out[0, 0] = (e * i - f * h) * r
-    out[0, 1] = (c * h - b * i) * r
-    out[0, 2] = (b * f - c * e) * r
-    out[1, 0] = (f * g - d * i) * r
-    out[1, 1] = (a * i - c * g) * r
-    out[1, 2] = (c * d - a * f) * r
-    out[2, 0] = (d * h - e * g) * r
-    out[2, 1] = (b * g - a * h) * r
-    out[2, 2] = (a * e - b * d) * r
-    return det
 
 
 @njit(cache=True)

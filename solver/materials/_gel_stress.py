@@ -20,31 +20,12 @@ import math
 import numpy as np
 from numba import njit
 
+from .._kernels3 import inv3 as _inv3
+
 from ._donnan import osmotic_pressure
 
 J_MIN_EXCESS = 1e-9
 VOIGT = np.array([[0, 0], [1, 1], [2, 2], [0, 1], [1, 2], [0, 2]], dtype=np.int64)
-
-
-@njit(cache=True)
-def _inv3(A, out):
-    a, b, c = A[0, 0], A[0, 1], A[0, 2]
-    d, e, f = A[1, 0], A[1, 1], A[1, 2]
-    g, h, i = A[2, 0], A[2, 1], A[2, 2]
-    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    if det == 0.0:
-        return 0.0
-    inv = 1.0 / det
-    out[0, 0] = (e * i - f * h) * inv
-    out[0, 1] = (c * h - b * i) * inv
-    out[0, 2] = (b * f - c * e) * inv
-    out[1, 0] = (f * g - d * i) * inv
-    out[1, 1] = (a * i - c * g) * inv
-    out[1, 2] = (c * d - a * f) * inv
-    out[2, 0] = (d * h - e * g) * inv
-    out[2, 1] = (b * g - a * h) * inv
-    out[2, 2] = (a * e - b * d) * inv
-    return det
 
 
 @njit(cache=True)
