@@ -27,53 +27,7 @@ Model (design fixed by the architect, details documented per module):
 * solver: implicit quasi-static steps, Newton with line search and stimulus cut-back,
   trial / sub-step / committed state separated; B independent copies per call.
 """
-import hashlib as _hashlib
-import os as _os
-
-
-def _guard_numba_cache():
-    """Drop stale numba caches of the ROM kernels.
-
-    numba keys a cached function on its own source file only: editing a kernel it calls
-    in another module (``_section``, ``_linalg``, the material kernels, ...) leaves the
-    caller's cache in place and silently runs the old code. We hash every kernel source
-    the ROM links and clear ``solver/rom/__pycache__/*.nb[ic]`` when the hash changes.
-    (With ``NUMBA_CACHE_DIR`` set, clear that directory by hand after editing kernels.)
-    """
-    here = _os.path.dirname(__file__)
-    mats = _os.path.join(_os.path.dirname(here), "materials")
-    srcs = sorted(_os.path.join(here, f) for f in _os.listdir(here)
-                  if f.startswith("_") and f.endswith(".py") and f != "__init__.py")
-    srcs += [_os.path.join(mats, f) for f in ("_donnan.py", "_smp_kernels.py",
-                                               "gel_params.py", "smp_params.py")]
-    h = _hashlib.sha1()
-    for f in srcs:
-        try:
-            with open(f, "rb") as fh:
-                h.update(fh.read())
-        except OSError:
-            pass
-    digest = h.hexdigest()
-    cache = _os.path.join(here, "__pycache__")
-    stamp = _os.path.join(cache, "rom_kernel_sources.sha1")
-    try:
-        with open(stamp) as fh:
-            if fh.read().strip() == digest:
-                return
-    except OSError:
-        pass
-    try:
-        _os.makedirs(cache, exist_ok=True)
-        for f in _os.listdir(cache):
-            if f.endswith((".nbi", ".nbc")):
-                _os.remove(_os.path.join(cache, f))
-        with open(stamp, "w") as fh:
-            fh.write(digest)
-    except OSError:
-        pass
-
-
-_guard_numba_cache()
+# stale numba caches across modules are cleared by solver._numba_cache (solver/__init__)
 
 from .model import RomModel, StepStatus  # noqa: E402
 from .section import SectionData, build_sections  # noqa: E402
