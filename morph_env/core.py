@@ -108,7 +108,7 @@ class EnvCore:
         _envk.map_actions(a, self.nz, r.pH_min, r.pH_max, r.T_min_K, r.T_max_K,
                           r.max_dpH_per_step, r.max_dT_K_per_step, self.pH, self.T,
                           self._pH_new, self._T_new)
-        act = np.ascontiguousarray(active, dtype=np.bool_)
+        act = active if active.dtype == np.bool_ else np.asarray(active, dtype=np.bool_)
         self._conv[:] = False
         # inputs are valid by construction, so call the kernel without re-validating
         self.model._run(self._pH_new, self._T_new, self._dt, self._F, act, self._conv,
@@ -116,14 +116,15 @@ class EnvCore:
         conv = self._conv | ~act
         failed = act & ~conv
         ok = act & conv
-        self.pH[ok] = self._pH_new[ok]
-        self.T[ok] = self._T_new[ok]
-        self.steps[act] += 1
+        np.copyto(self.pH, self._pH_new, where=ok[:, None])
+        np.copyto(self.T, self._T_new, where=ok[:, None])
+        self.steps += act
         self.refresh()
         terms, success = self.task.evaluate(self)
         terms["reward_stimulus"] = -self.stimulus_cost * self._spent
         reward = sum(terms.values())
-        reward = np.where(failed, -FAILURE_PENALTY, reward)
+        if failed.any():
+            reward = np.where(failed, -FAILURE_PENALTY, reward)
         terms["solver_failure"] = failed.astype(np.float64)
         return reward, success & ok, failed, terms, conv
 

@@ -77,7 +77,7 @@ class CurlEnv(MorphEnv):
                          control_interval_s=control_interval_s, **kwargs)
 
     def task_info(self):
-        d, c = self.task.errors(self.core)
+        d, c = self.task.errors(self.core) if self.core.steps[0] == 0 else self.task.last_errors
         return {"tip_error_mm": float(d[0] * self.task.L),
                 "tip_angle_error_deg": float(np.degrees(np.arccos(c[0])))}
 

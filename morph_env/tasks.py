@@ -117,7 +117,7 @@ class CurlTask:
         return d, c
 
     def evaluate(self, core):
-        d, c = self.errors(core)
+        d, c = self.last_errors = self.errors(core)
         success = (d <= self.pos_tol) & (c >= self.cos_tol) & core._locked
         terms = {"reward_position": -d, "reward_orientation": -0.5 * (1.0 - c),
                  "reward_success": SUCCESS_BONUS * success}
