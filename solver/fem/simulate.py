@@ -8,14 +8,16 @@ top-face nodes. Each protocol step is one ``FEMSolver.solve_step`` (pH, T and lo
 ramped linearly over the step, automatic cut-back).
 
 Post-processing, shared with the ROM's definitions: the centerline point of layer
-interface j is the area-weighted centroid of the deformed interface section (plane
-z = j h of the reference); the tip tangent is the unit normal of the deformed top
-face (area-weighted average of its quad normals; the sum of a patch's area vectors
-depends only on its boundary loop, so this is the tilt of the top face's outer
-perimeter and is insensitive to the gel's bulge inside it).
+interface j is the reference-area-weighted centroid of the deformed interface section
+(plane z = j h of the reference); the tip tangent is the normal of the weighted
+least-squares plane of the deformed top face (see ``section_centroid``). That plane
+includes the gel's free top, whose bulge differs between cores of different size, so
+``extras["tip_tangent_perimeter"]`` (and the history column of that name) also gives
+the unit vector area of the deformed top face, which depends only on the face's
+outer boundary loop: the tilt of the SMP frame's top edge, blind to the gel inside.
 
 ``Result.history`` rows (one per completed step): time_s, pH, T_K, bending_angle_deg,
-tip_position_mm, tip_tangent (unit, 3), converged, iterations (Newton, incl. failed
+tip_position_mm, tip_tangent and tip_tangent_perimeter (unit, 3), converged, iterations (Newton, incl. failed
 attempts), n_cuts, wall_time_s and the solver's t_assembly_s / t_factor_s / t_solve_s.
 """
 from __future__ import annotations
@@ -26,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validate import check_choice, check_scalar
+from .._validate import check_choice, check_int, check_scalar
 from ..materials.smp_params import get_smp_preset
 from ..result import Result, tip_angle_deg
 from ..scenes.protocol import Protocol
@@ -103,11 +105,30 @@ def section_centroid(x, plane):
     return c, n / np.linalg.norm(n)
 
 
+def perimeter_normal(x, quads):
+    """Unit vector area of a deformed quad patch (sum of the quads' area vectors); it
+    depends only on the patch's boundary loop (Stokes), not on its interior nodes."""
+    q = x[quads]
+    a = np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1]).sum(0)
+    return a / np.linalg.norm(a)
+
+
 def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
                  element="auto", linear_solver: str = "auto", vtu_dir=None,
-                 max_cuts: int = 10, verbose: bool = False, **mesh_counts) -> Result:
-    """Full-model run of ``protocol`` on ``scene``; see the module docstring."""
+                 max_cuts: int = 10, verbose: bool = False, substeps: int = 1,
+                 **mesh_counts) -> Result:
+    """Full-model run of ``protocol`` on ``scene``; see the module docstring.
+
+    ``substeps``: solve each protocol step as this many equal increments (targets and
+    dt split linearly; one history row per protocol step). The SMP recursion is exact
+    for a strain linear in time within an increment, so under a force (creep) or a
+    gel-driven load the viscoelastic response carries a time-discretisation error of
+    the increment size: e.g. a tip force ramped over one 3600 s increment at 360 K
+    meets the wall's ramp modulus E_inf + E_1 g(x) (~6 % above E_inf for PLA), not
+    its creep response. The solver itself only subdivides a step when Newton fails.
+    """
     check_scalar("mesh_size_mm", mesh_size_mm, 0.05, 50.0)
+    substeps = check_int("substeps", substeps, 1, 100000)
     if scene.fingers:
         raise ValueError("simulate_fem: gripper scenes are ROM-only (model='rom'); the full "
                          "model covers units and blocks")
@@ -125,7 +146,7 @@ def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
         planes.append(plane_weights(mesh.nodes, q) + (q,))
     top = mesh.top
     hist = {k: [] for k in ("time_s", "pH", "T_K", "bending_angle_deg", "tip_position_mm",
-                            "tip_tangent", "converged", "iterations", "n_cuts", "wall_time_s",
+                            "tip_tangent", "tip_tangent_perimeter", "converged", "iterations", "n_cuts", "wall_time_s",
                             "t_assembly_s", "t_factor_s", "t_solve_s")}
     converged, message = True, ""
     vtu = Path(vtu_dir) if vtu_dir is not None else None
@@ -133,18 +154,38 @@ def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
         vtu.mkdir(parents=True, exist_ok=True)
         sol.write_vtu(str(vtu / "step_000.vtu"))
     tnow = 0.0
+    # targets of the previous step (the start of the first: gel at ref_pH, T0, no load)
+    pH_prev = np.full(len(zc), float(scene.ref_pH))
+    T_prev = protocol.steps[0].T_per_zone(nz)[zc]
+    F_prev = np.zeros(3)
     for k, step in enumerate(protocol.steps, start=1):
         pH_c = step.pH_per_zone(nz)[zc]
         T_c = step.T_per_zone(nz)[zc]
-        F = scene.tip_force_N if step.tip_force_N is None else step.tip_force_N
-        loads = np.zeros((mesh.n_nodes, 3))
-        loads[top] = np.asarray(F, dtype=float) / len(top)
-        st = sol.solve_step(pH_cell=pH_c, T_cell=T_c, dt=step.duration_s, loads=loads,
-                            max_cuts=max_cuts, verbose=verbose)
+        F = np.asarray(scene.tip_force_N if step.tip_force_N is None else step.tip_force_N,
+                       dtype=float)
+        st = None
+        for i in range(1, substeps + 1):
+            a = i / substeps
+            loads = np.zeros((mesh.n_nodes, 3))
+            loads[top] = (F_prev + a * (F - F_prev)) / len(top)
+            si = sol.solve_step(pH_cell=pH_prev + a * (pH_c - pH_prev),
+                                T_cell=T_prev + a * (T_c - T_prev),
+                                dt=step.duration_s / substeps, loads=loads,
+                                max_cuts=max_cuts, verbose=verbose)
+            if st is None:
+                st = si
+            else:
+                for f in ("iterations", "n_substeps", "n_cuts", "wall_time_s", "t_assembly_s",
+                          "t_factor_s", "t_solve_s"):
+                    setattr(st, f, getattr(st, f) + getattr(si, f))
+                st.converged, st.message = si.converged, si.message
+            if not si.converged:
+                break
         if not st.converged:
             converged = False
             message = f"step {k} did not converge: {st.message}"
             break
+        pH_prev, T_prev, F_prev = pH_c, T_c, F
         tnow += step.duration_s
         x = sol.deformed_nodes()
         c_tip, n_tip = section_centroid(x, planes[-1])
@@ -154,6 +195,7 @@ def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
         hist["bending_angle_deg"].append(tip_angle_deg(n_tip))
         hist["tip_position_mm"].append(c_tip)
         hist["tip_tangent"].append(n_tip)
+        hist["tip_tangent_perimeter"].append(perimeter_normal(x, planes[-1][2]))
         hist["converged"].append(True)
         hist["iterations"].append(st.iterations)
         hist["n_cuts"].append(st.n_cuts)
@@ -171,4 +213,5 @@ def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
                   message=message, history={k: np.array(v) for k, v in hist.items()},
                   extras={"n_nodes": mesh.n_nodes, "n_elements": mesh.n_elements,
                           "n_dofs": 3 * mesh.n_nodes, "mesh_size_mm": mesh_size_mm,
-                          "tip_tangent": n_tip})
+                          "tip_tangent": n_tip,
+                          "tip_tangent_perimeter": perimeter_normal(x, planes[-1][2])})
