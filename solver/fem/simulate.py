@@ -121,11 +121,13 @@ def simulate_fem(scene: Scene, protocol: Protocol, *, mesh_size_mm: float = 2.0,
 
     ``substeps``: solve each protocol step as this many equal increments (targets and
     dt split linearly; one history row per protocol step). The SMP recursion is exact
-    for a strain linear in time within an increment, so under a force (creep) or a
-    gel-driven load the viscoelastic response carries a time-discretisation error of
-    the increment size: e.g. a tip force ramped over one 3600 s increment at 360 K
-    meets the wall's ramp modulus E_inf + E_1 g(x) (~6 % above E_inf for PLA), not
-    its creep response. The solver itself only subdivides a step when Newton fails.
+    for a strain linear in time within an increment, so under a force (creep) the
+    viscoelastic response carries a time-discretisation error when an increment is
+    comparable to a_T tau_i: measured on a PLA column at 360 K (a_T tau_1 = 15.5 s),
+    a tip force ramped over one 60 s increment rotates it 24 % more than with 16
+    increments (one increment sees the strain-ramp modulus E_inf + E_1 g(x) = 356 MPa,
+    the force ramp's creep response is 441 MPa); over 3600 s steps (Table 1) the
+    difference is 0.3 %. The solver itself only subdivides a step when Newton fails.
     """
     check_scalar("mesh_size_mm", mesh_size_mm, 0.05, 50.0)
     substeps = check_int("substeps", substeps, 1, 100000)

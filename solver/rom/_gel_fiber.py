@@ -44,7 +44,10 @@ from ..materials.gel_params import MOLAR_TO_X
 GP_LAM0, GP_G, GP_XPLUS, GP_NV, GP_CHI, GP_F, GP_K, GP_KTV = 0, 1, 2, 3, 4, 5, 6, 7
 GP_PH0, GP_DPH, GP_L0, GP_DL, GP_JPH0, GP_JDPH = 8, 9, 10, 11, 12, 13
 GP_ILAM0, GP_ILAM03, GP_LNLAM03, GP_IDL = 14, 15, 16, 17
-GP_SIZE = 18
+# osmotic-pressure table of the compliant cell law (``_cell_law``): grid in
+# v = ln(J / lam0^3) (volume ratio relative to the swollen reference)
+GP_V0, GP_DV, GP_IDV = 18, 19, 20
+GP_SIZE = 21
 
 J_MIN_EXCESS = 1e-9
 
@@ -70,6 +73,19 @@ def build_jfree_table(pH0, dpH, xplus, Nv, chi, f, k, lnJ):
         floor = lnJ[i - 1] + 1e-13 * (1.0 + abs(lnJ[i - 1]))
         if lnJ[i] < floor:
             lnJ[i] = floor
+
+
+@njit(cache=True)
+def build_pi_table(pH0, dpH, v0, dv, gp, PI, PIv):
+    """PI[i, j] = Pi (MPa) at J = lam0^3 exp(v0 + j dv), pH0 + i dpH; PIv = dPi/dv."""
+    for i in range(PI.shape[0]):
+        xH = MOLAR_TO_X * 10.0 ** (-(pH0 + i * dpH))
+        for j in range(PI.shape[1]):
+            J = math.exp(gp[GP_LNLAM03] + v0 + j * dv)
+            p, dp = osmotic_pressure(J, xH, gp[GP_XPLUS] + xH, gp[GP_NV], gp[GP_CHI],
+                                     gp[GP_F], gp[GP_K])
+            PI[i, j] = gp[GP_KTV] * p
+            PIv[i, j] = gp[GP_KTV] * dp * J
 
 
 @njit(cache=True)

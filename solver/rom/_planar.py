@@ -36,11 +36,13 @@ from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coef
                        zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
 from ._gel_fiber import GP_G, GP_JDPH, GP_JPH0, GP_LAM0
+from ._cell_law import sections_cl
 
 # option pack layout (float64 array), shared with _rod3d
 OP_TOL, OP_MAXIT, OP_MAXLS, OP_MAXCUT, OP_TAUT, OP_EQUIL, OP_TABLE, OP_FREF, OP_LREF = range(9)
 OP_KPEN, OP_DPEN = 9, 10
-OP_SIZE = 11
+OP_LAW = 11               # section law: 0 confined (``_section``), 1 compliant (``_cell_law``)
+OP_SIZE = 12
 
 
 @njit(cache=True)
@@ -143,6 +145,7 @@ def elements(Q, g0, n_el, Le, st, sres, sgeo, Csec, res, Kd, Ku, Kl, want_K):
 def assemble(Q, r0, n_el, Le, Fu, Fz,
              pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
              E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+             cq_b, cqh_b, cq_t, cqh_t, pt_cc, law, nu,
              gp, P, Pu, gi0, gw, gxH, use_table,
              sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
              st, sres, Csec, res, Kd, Ku, Kl, want_K, Fref, Lref):
@@ -166,10 +169,17 @@ def assemble(Q, r0, n_el, Le, Fu, Fz,
         st[g, 3] = 0.0
         st[g, 4] = (Q[e + 1, 2] - Q[e, 2]) * iL     # kap
         st[g, 5] = 0.0
-    nbad = sections(g0, n_el, st, pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
-                    E_inf, decay, gE, Et, e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH,
-                    use_table, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
-                    g_b, g_t, hs_b, hs_t, sres, Csec)
+    if law == 0:
+        nbad = sections(g0, n_el, st, pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
+                        E_inf, decay, gE, Et, e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH,
+                        use_table, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
+                        g_b, g_t, hs_b, hs_t, sres, Csec)
+    else:
+        nbad = sections_cl(g0, n_el, st, pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell,
+                           cell_zone, E_inf, nu, decay, gE, Et, e_b, h_b, e_t, h_t, cq_b,
+                           cqh_b, cq_t, cqh_t, pt_cc, gp, P, Pu, gi0, gw, gxH, use_table,
+                           sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b,
+                           g_t, hs_b, hs_t, sres, Csec)
     elements(Q, g0, n_el, Le, st, sres, sres, Csec, res, Kd, Ku, Kl, want_K)
     res[n - 1, 0] -= Fu
     res[n - 1, 1] -= Fz
@@ -190,6 +200,7 @@ def assemble(Q, r0, n_el, Le, Fu, Fz,
 def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
            pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
            E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+           cq_b, cqh_b, cq_t, cqh_t, pt_cc, law, nu,
            gp, P, Pu, gi0, gw, gxH, use_table,
            sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
            st, sres, sr_b, Csec, res, rs, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts):
@@ -210,6 +221,7 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
             Qit[i, a] = Qb[i, a]
     nbad, rmax, r2 = assemble(Qit, r0, n_el, Le, Fu, Fz, pt_off, pt_u, pt_y0, pt_ws, pt_wg,
                               pt_cell, cell_zone, E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+                              cq_b, cqh_b, cq_t, cqh_t, pt_cc, law, nu,
                               gp, P, Pu, gi0, gw, gxH, use_table, sh_off, sh_cell, sh_As,
                               sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
                               st, sres, Csec, res, Kd, Ku, Kl, False, Fref, Lref)
@@ -242,7 +254,8 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
                     Qtry[i, a] = Qit[i, a] + alpha * dx[i, a]
             nbad, rmax, r2 = assemble(Qtry, r0, n_el, Le, Fu, Fz, pt_off, pt_u, pt_y0, pt_ws,
                                       pt_wg, pt_cell, cell_zone, E_inf, decay, gE, Et, e_b,
-                                      h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH, use_table,
+                                      h_b, e_t, h_t, cq_b, cqh_b, cq_t, cqh_t, pt_cc, law,
+                                      nu, gp, P, Pu, gi0, gw, gxH, use_table,
                                       sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
                                       g_b, g_t, hs_b, hs_t, st, sres, Csec, res, Kd, Ku, Kl,
                                       False, Fref, Lref)
@@ -263,12 +276,12 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
 
 
 @njit(cache=True)
-def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, T_c_all,
-               F_c_all, t_c,
+def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, cqh_c_all,
+               pH_c_all, T_c_all, F_c_all, t_c,
                pH_bath_all, T_set_all, dt, F_new_all, active,
                n_el, Le, iu,
                pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag,
-               sh_Jw, sh_Jg, cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
+               sh_Jw, sh_Jg, pt_cc, cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
                conv, iters, nsub):
     """One step for every active copy b of the leading batch axis (sub-steps with
     cut-back; a copy's committed arrays change only when its whole step converged)."""
@@ -291,6 +304,10 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, 
     g_t = np.zeros((n_g, 3))
     hs_s = np.empty((n_sh, 3, nb))
     hs_t = np.zeros((n_sh, 3, nb))
+    cq_s = np.empty((n_pts, 4))
+    cq_t = np.zeros((n_pts, 4))     # wall points never write a lateral state
+    cqh_s = np.empty((n_pts, nb))
+    cqh_t = np.zeros((n_pts, nb))
     pH_end = np.empty(n_cells)
     lnJ0 = np.empty(n_cells)
     lnJ1 = np.empty(n_cells)
@@ -325,6 +342,8 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, 
     Gfac = 0.5 / (1.0 + sp[SP_NU])
     Ggel = gp[GP_G] / gp[GP_LAM0]
     n_pH = P.shape[0]
+    law = int(opts[OP_LAW])
+    nu = sp[SP_NU]
     for b in range(B):
         if not active[b]:
             continue
@@ -334,6 +353,8 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, 
         g_c = g_c_all[b]
         hs_c = hs_c_all[b]
         sr_c = sr_c_all[b]
+        cq_c = cq_c_all[b]
+        cqh_c = cqh_c_all[b]
         pH_c = pH_c_all[b]
         T_c = T_c_all[b]
         F_c = F_c_all[b]
@@ -355,6 +376,9 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, 
         _copy2(g_c, g_s)
         _copy3(hs_c, hs_s)
         _copy2(sr_c, sr_s)
+        _copy2(cq_c, cq_s)
+        _copy2(cqh_c, cqh_s)
+        _copy2(cq_c, cq_t)          # warm start of the lateral solves: this copy's state
         alpha = 0.0
         dalpha = 1.0
         cuts = 0
@@ -375,6 +399,7 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, 
             ok, it = newton(Qs, Qit, Qtry, 0, n_el, Le, Fu, Fz,
                             pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
                             E_inf, decay, gE, Et, e_s, h_s, e_t, h_t,
+                            cq_s, cqh_s, cq_t, cqh_t, pt_cc, law, nu,
                             gp, P, Pu, gi0, gw, gxH, use_table,
                             sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
                             g_s, g_t, hs_s, hs_t, st, sres, sr_s, Csec, res, rs, Kd, Ku,
@@ -389,6 +414,8 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, 
                 _copy2(g_t, g_s)
                 _copy3(hs_t, hs_s)
                 _copy2(sres, sr_s)
+                _copy2(cq_t, cq_s)
+                _copy2(cqh_t, cqh_s)
                 alpha = a1
                 nsub_b += 1
                 dalpha = min(2.0 * dalpha, 1.0)
@@ -398,6 +425,7 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, 
                     failed = True
                     break
                 dalpha *= 0.5
+                _copy2(cq_s, cq_t)
         conv[b] = not failed
         iters[b] = it_total
         nsub[b] = nsub_b
@@ -411,6 +439,8 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, pH_c_all, 
         _copy2(g_s, g_c)
         _copy3(hs_s, hs_c)
         _copy2(sr_s, sr_c)
+        _copy2(cq_s, cq_c)
+        _copy2(cqh_s, cqh_c)
         _copy1(pH_end, pH_c)
         _copy1(T_end, T_c)
         _copy1(F_new, F_c)

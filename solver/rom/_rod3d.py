@@ -41,8 +41,9 @@ import numpy as np
 from numba import njit
 
 from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve, dot_nodes, line_search_next
-from ._planar import (OP_DPEN, OP_EQUIL, OP_FREF, OP_KPEN, OP_LREF, OP_MAXCUT, OP_MAXIT,
-                      OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL)
+from ._cell_law import sections_cl
+from ._planar import (OP_DPEN, OP_EQUIL, OP_FREF, OP_KPEN, OP_LAW, OP_LREF, OP_MAXCUT,
+                      OP_MAXIT, OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL)
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
                        zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
@@ -434,6 +435,7 @@ def contact(X, n, kind, rad, oc, oa, r, kpen, dpen, res, Kd, fc):
 def assemble(X, q, fc, r0, n_el, Le, Floc,
              pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
              E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+             cq_b, cqh_b, cq_t, cqh_t, pt_cc, law, nu,
              gp, P, Pu, gi0, gw, gxH, use_table,
              sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
              okind, orad, oc, oa, kpen, dpen,
@@ -442,10 +444,17 @@ def assemble(X, q, fc, r0, n_el, Le, Floc,
     n = n_el + 1
     g0 = r0 * n_el
     kinematics(X, q, g0, n_el, Le, Psi, Lm, st)
-    nbad = sections(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
-                    E_inf, decay, gE, Et, e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH,
-                    use_table, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
-                    g_b, g_t, hs_b, hs_t, sres, Csec)
+    if law == 0:
+        nbad = sections(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
+                        E_inf, decay, gE, Et, e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH,
+                        use_table, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
+                        g_b, g_t, hs_b, hs_t, sres, Csec)
+    else:
+        nbad = sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell,
+                           cell_zone, E_inf, nu, decay, gE, Et, e_b, h_b, e_t, h_t, cq_b,
+                           cqh_b, cq_t, cqh_t, pt_cc, gp, P, Pu, gi0, gw, gxH, use_table,
+                           sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b,
+                           g_t, hs_b, hs_t, sres, Csec)
     for i in range(n):
         for a in range(6):
             res[i, a] = 0.0
@@ -476,6 +485,7 @@ def assemble(X, q, fc, r0, n_el, Le, Floc,
 def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
            pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
            E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+           cq_b, cqh_b, cq_t, cqh_t, pt_cc, law, nu,
            gp, P, Pu, gi0, gw, gxH, use_table,
            sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t,
            okind, orad, oc, oa, res, rs, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts,
@@ -497,7 +507,8 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
             qit[i, a] = qb[i, a]
     nbad, rmax, r2 = assemble(Xit, qit, fc, r0, n_el, Le, Floc, pt_off, pt_x, pt_y, pt_ws,
                               pt_wg, pt_cell, cell_zone, E_inf, decay, gE, Et, e_b, h_b, e_t,
-                              h_t, gp, P, Pu, gi0, gw, gxH, use_table, sh_off, sh_cell, sh_As,
+                              h_t, cq_b, cqh_b, cq_t, cqh_t, pt_cc, law, nu,
+                              gp, P, Pu, gi0, gw, gxH, use_table, sh_off, sh_cell, sh_As,
                               sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_b, g_t, hs_b, hs_t, okind,
                               orad, oc, oa, kpen, dpen, res, Kd, Ku, Kl, False, Fref, Lref,
                               Psi, Lm, st, sres, Csec, wk)
@@ -537,7 +548,8 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
                 rotate_quat(qit, i, alpha * dx[i, 3], alpha * dx[i, 4], alpha * dx[i, 5], qtry)
             nbad, rmax, r2 = assemble(Xtry, qtry, fc, r0, n_el, Le, Floc, pt_off, pt_x, pt_y,
                                       pt_ws, pt_wg, pt_cell, cell_zone, E_inf, decay, gE, Et,
-                                      e_b, h_b, e_t, h_t, gp, P, Pu, gi0, gw, gxH, use_table,
+                                      e_b, h_b, e_t, h_t, cq_b, cqh_b, cq_t, cqh_t, pt_cc,
+                                      law, nu, gp, P, Pu, gi0, gw, gxH, use_table,
                                       sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
                                       g_b, g_t, hs_b, hs_t, okind, orad, oc, oa, kpen, dpen,
                                       res, Kd, Ku, Kl, False, Fref, Lref,
@@ -562,10 +574,10 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
 
 @njit(cache=True)
 def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all,
-               pH_c_all, T_c_all, F_c_all, t_c,
+               cq_c_all, cqh_c_all, pH_c_all, T_c_all, F_c_all, t_c,
                pH_bath_all, T_set_all, dt, F_new_all, active, n_el, Le,
                pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag,
-               sh_Jw, sh_Jg, cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
+               sh_Jw, sh_Jg, pt_cc, cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
                rod_rot, okind, orad, oc, oa, conv, iters, nsub):
     """One step for every active copy b of the leading batch axis (sub-steps with
     cut-back; a copy's committed arrays change only when its whole step converged)."""
@@ -594,6 +606,10 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
     g_t = np.zeros((n_g, 3))
     hs_s = np.empty((n_sh, 3, nb))
     hs_t = np.zeros((n_sh, 3, nb))
+    cq_s = np.empty((n_pts, 4))
+    cq_t = np.zeros((n_pts, 4))     # wall points never write a lateral state
+    cqh_s = np.empty((n_pts, nb))
+    cqh_t = np.zeros((n_pts, nb))
     pH_end = np.empty(n_cells)
     lnJ0 = np.empty(n_cells)
     lnJ1 = np.empty(n_cells)
@@ -632,6 +648,8 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
     Gfac = 0.5 / (1.0 + sp[SP_NU])
     Ggel = gp[GP_G] / gp[GP_LAM0]
     n_pH = P.shape[0]
+    law = int(opts[OP_LAW])
+    nu = sp[SP_NU]
     for b in range(B):
         if not active[b]:
             continue
@@ -643,6 +661,8 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
         g_c = g_c_all[b]
         hs_c = hs_c_all[b]
         sr_c = sr_c_all[b]
+        cq_c = cq_c_all[b]
+        cqh_c = cqh_c_all[b]
         pH_c = pH_c_all[b]
         T_c = T_c_all[b]
         F_c = F_c_all[b]
@@ -663,6 +683,9 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
         _copy2(g_c, g_s)
         _copy3(hs_c, hs_s)
         _copy2(sr_c, sr_s)
+        _copy2(cq_c, cq_s)
+        _copy2(cqh_c, cqh_s)
+        _copy2(cq_c, cq_t)          # warm start of the lateral solves: this copy's state
         alpha = 0.0
         dalpha = 1.0
         cuts = 0
@@ -689,6 +712,7 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
                 ok, it = newton(Xs[r], qs[r], Xit[r], qit[r], Xtry, qtry, fct[r], r, n_el, Le,
                                 Floc, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
                                 E_inf, decay, gE, Et, e_s, h_s, e_t, h_t,
+                                cq_s, cqh_s, cq_t, cqh_t, pt_cc, law, nu,
                                 gp, P, Pu, gi0, gw, gxH, use_table,
                                 sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
                                 g_s, g_t, hs_s, hs_t, okind, orad, oc, oa,
@@ -707,6 +731,8 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
                 _copy2(g_t, g_s)
                 _copy3(hs_t, hs_s)
                 _copy2(sres, sr_s)
+                _copy2(cq_t, cq_s)
+                _copy2(cqh_t, cqh_s)
                 alpha = a1
                 nsub_b += 1
                 dalpha = min(2.0 * dalpha, 1.0)
@@ -716,6 +742,7 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
                     failed = True
                     break
                 dalpha *= 0.5
+                _copy2(cq_s, cq_t)
         conv[b] = not failed
         iters[b] = it_total
         nsub[b] = nsub_b
@@ -729,6 +756,8 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
         _copy2(g_s, g_c)
         _copy3(hs_s, hs_c)
         _copy2(sr_s, sr_c)
+        _copy2(cq_s, cq_c)
+        _copy2(cqh_s, cqh_c)
         _copy1(pH_end, pH_c)
         _copy1(T_end, T_c)
         _copy1(F_new, F_c)

@@ -24,6 +24,12 @@ LAM_MIN = 0.1
 LAM_MAX = 2.0
 JDPH = 0.005
 PH_MAX = 14.0
+#: osmotic table of the compliant cell law: v = ln(J / lam0^3) from ln(max(V_MIN,
+#: 1.05 / lam0^3)) to ln(V_MAX) every DV (cubic Hermite: interpolation error ~1e-12 of
+#: the pressure scale)
+DV = 0.004
+V_MIN = 0.1
+V_MAX = 8.0
 
 
 @functools.lru_cache(maxsize=16)
@@ -58,12 +64,32 @@ def gel_tables(params: GelParams, ref_pH: float):
     gp[_gf.GP_ILAM0] = 1.0 / lam0
     gp[_gf.GP_ILAM03] = lam0 ** -3
     gp[_gf.GP_LNLAM03] = 3.0 * math.log(lam0)
+    v_lo = math.log(max(V_MIN, 1.05 / lam0 ** 3))
+    gp[_gf.GP_V0] = v_lo
+    gp[_gf.GP_DV] = DV
+    gp[_gf.GP_IDV] = 1.0 / DV
     P = np.empty((n_pH, n_lam))
     Pu = np.empty((n_pH, n_lam))
     _gf.build_stress_table(0.0, DPH, lam_lo, DLAM, gp, P, Pu)
     for a in (gp, P, Pu, lnJ):
         a.setflags(write=False)
     return gp, P, Pu, lnJ
+
+
+@functools.lru_cache(maxsize=16)
+def pi_tables(params: GelParams, ref_pH: float):
+    """(PI, PI_v): osmotic pressure Pi (MPa) and dPi/dv on the pH grid of ``gel_tables``
+    (rows) x v = ln(J / lam0^3) from gp[GP_V0] every DV (columns), for the compliant
+    cell law. Built on first use (~0.1-0.2 s per parameter set), cached per process."""
+    gp = gel_tables(params, float(ref_pH))[0]
+    n_pH = int(round(PH_MAX / DPH)) + 1
+    n_v = int(math.ceil((math.log(V_MAX) - gp[_gf.GP_V0]) / DV)) + 1
+    PI = np.empty((n_pH, n_v))
+    PIv = np.empty((n_pH, n_v))
+    _gf.build_pi_table(0.0, DPH, gp[_gf.GP_V0], DV, gp, PI, PIv)
+    for a in (PI, PIv):
+        a.setflags(write=False)
+    return PI, PIv
 
 
 def confined_stress(lam, pH, params: GelParams, ref_pH: float = 2.0, exact: bool = False):

@@ -40,8 +40,11 @@ from ..materials.smp_params import get_smp_preset
 from ..scenes.scene import Scene
 from . import _planar
 from . import _rod3d
-from .gel_tables import gel_tables
-from .section import build_sections
+from .gel_tables import gel_tables, pi_tables
+from .section import build_sections, cell_constants
+
+#: section laws (``section_law``): see the class docstring
+SECTION_LAWS = ("compliant", "confined")
 
 PH_RANGE = (0.0, 14.0)
 T_RANGE_K = (200.0, 450.0)
@@ -98,6 +101,15 @@ class RomModel:
         rule: fibre rule, 'compact' (default; exact for the SMP, degree-3 gel rule),
             'compact5' (degree-5 gel rule) or 'dense' (verification).
         exact_gel: evaluate the Donnan law at every gel fibre instead of the table.
+        section_law: 'confined' (default here, for the existing closed-form tests and
+            the env presets tuned with it): gel held at its reference lateral stretch,
+            wall fibres linear in the engineering strain (``_section``). 'compliant'
+            (the default of ``simulate_rom``): gel cores expand laterally against the
+            nonlinear plane-strain response of their wall, wall fibres follow the FEM's
+            St Venant-Kirchhoff / Prony law on the Green-Lagrange strain
+            (``_cell_law``); checked against the FEM in ``experiments/rom_vs_fem.py``.
+            About 2x the kernel time of 'confined'; the first model of a geometry also
+            solves its wall sections (~1-3 s per distinct row, cached per process).
         newton_tol: residual tolerance (max norm), relative to E_0 * section area for
             forces and E_0 * area * width for moments (E_0: instantaneous SMP modulus).
             The default 1e-10 leaves strain errors ~1e-10 and tip-position errors
@@ -114,6 +126,7 @@ class RomModel:
                  equilibrium: bool = False, tau_gel_s: float | None = None,
                  gel_diffusivity_m2_s: float = 5e-10, tau_thermal_s: float = 0.0,
                  kernel: str = "auto", rule: str = "compact", exact_gel: bool = False,
+                 section_law: str = "confined",
                  newton_tol: float = 1e-10, max_iterations: int = 25,
                  max_line_search: int = 8, max_cutbacks: int = 12, T0_K: float = 295.0,
                  penalty_N_per_mm: float | None = None, penalty_onset_mm: float = 0.05,
@@ -125,6 +138,7 @@ class RomModel:
         check_choice("elements_per_unit", elements_per_unit, (1, 2, 4, 8))
         check_choice("kernel", kernel, ("auto", "planar", "3d"))
         check_choice("rule", rule, ("compact", "compact5", "dense"))
+        self.section_law = check_choice("section_law", section_law, SECTION_LAWS)
         self.equilibrium = bool(equilibrium)
         self.parallel = bool(parallel)
         self.tau_thermal_s = check_scalar("tau_thermal_s", tau_thermal_s, 0.0, 1e9)
@@ -170,6 +184,13 @@ class RomModel:
         self.opts[_planar.OP_TAUT] = self.tau_thermal_s
         self.opts[_planar.OP_EQUIL] = 1.0 if self.equilibrium else 0.0
         self.opts[_planar.OP_TABLE] = 0.0 if exact_gel else 1.0
+        if self.section_law == "compliant":
+            self.opts[_planar.OP_LAW] = 1.0
+            self.PI, self.PIv = pi_tables(scene.gel, float(scene.ref_pH))
+            self.pt_cc = cell_constants(scene, s, self.smp.nu)
+        else:
+            self.PI, self.PIv = self.P, self.Pu
+            self.pt_cc = np.zeros((s.n_pts, 4))
         self.opts[_planar.OP_FREF] = E0 * s.area_mm2
         self.opts[_planar.OP_LREF] = s.width_mm
         self.opts[_planar.OP_KPEN] = kpen
@@ -217,6 +238,8 @@ class RomModel:
         self._g = np.zeros((B, self.n_rods * s.n_el, 3))
         self._hs = np.zeros((B, int(s.sh_off[-1]), 3, self.nb))
         self._sr = np.zeros((B, self.n_rods * s.n_el, 6))
+        self._cq = np.zeros((B, s.n_pts, 4))          # gel lateral state (gamma, s, lam, ds/dlam)
+        self._cqh = np.zeros((B, s.n_pts, self.nb))   # its Prony branch stresses / k11
         self._pH = np.zeros((B, self.n_cells))
         self._in_pH = np.zeros((B, self.n_zones))
         self._in_T = np.zeros((B, self.n_zones))
@@ -250,8 +273,10 @@ class RomModel:
             self._q[idx] = 0.0
             self._q[idx, :, :, 0] = 1.0
             self._fc[idx] = 0.0
-        for a in (self._e, self._h, self._g, self._hs, self._sr, self._F, self._t):
+        for a in (self._e, self._h, self._g, self._hs, self._sr, self._cq, self._cqh,
+                  self._F, self._t):
             a[idx] = 0.0
+        self._cq[idx, :, 2] = 1.0                   # predictor base: lam = 1
         self._pH[idx] = float(self.scene.ref_pH)
         self._T[idx] = T0
 
@@ -324,11 +349,12 @@ class RomModel:
         if self.kernel == "planar":
             return (s.n_el, s.Le, self.iu, s.pt_off, s.pt_u, self._y0, s.pt_ws, s.pt_wg,
                     s.pt_cell, s.sh_off, s.sh_cell, s.sh_As, s.sh_Ag, s.sh_Jw, s.sh_Jg,
-                    s.cell_zone, self.cell_tau, self.gp, self.P, self.Pu, self.lnJ, self.sp,
-                    self.pE, self.ptau, self.opts)
+                    self.pt_cc, s.cell_zone, self.cell_tau, self.gp, self.PI, self.PIv,
+                    self.lnJ, self.sp, self.pE, self.ptau, self.opts)
         return (s.n_el, s.Le, s.pt_off, s.pt_x, s.pt_y, s.pt_ws, s.pt_wg, s.pt_cell,
-                s.sh_off, s.sh_cell, s.sh_As, s.sh_Ag, s.sh_Jw, s.sh_Jg, s.cell_zone,
-                self.cell_tau, self.gp, self.P, self.Pu, self.lnJ, self.sp, self.pE,
+                s.sh_off, s.sh_cell, s.sh_As, s.sh_Ag, s.sh_Jw, s.sh_Jg, self.pt_cc,
+                s.cell_zone, self.cell_tau, self.gp, self.PI, self.PIv, self.lnJ, self.sp,
+                self.pE,
                 self.ptau, self.opts, s.rod_rot, self.obj_kind, self.obj_r, self.obj_c,
                 self.obj_a)
 
@@ -340,22 +366,24 @@ class RomModel:
             from . import _parallel
             if self.kernel == "planar":
                 _parallel.planar_chunks(nch, self._Q, self._e, self._h, self._g, self._hs,
-                                        self._sr, self._pH, self._T, self._F, self._t, pH, T,
-                                        dt, F, act, *self._args, conv, iters, nsub)
+                                        self._sr, self._cq, self._cqh, self._pH, self._T,
+                                        self._F, self._t, pH, T, dt, F, act, *self._args,
+                                        conv, iters, nsub)
             else:
                 _parallel.rod3d_chunks(nch, self._X, self._q, self._fc, self._e, self._h,
-                                       self._g, self._hs, self._sr, self._pH, self._T,
+                                       self._g, self._hs, self._sr, self._cq, self._cqh,
+                                       self._pH, self._T,
                                        self._F, self._t, pH, T, dt, F, act, *self._args,
                                        conv, iters, nsub)
             return
         if self.kernel == "planar":
-            _planar.batch_step(self._Q, self._e, self._h, self._g, self._hs, self._sr, self._pH,
-                               self._T,
+            _planar.batch_step(self._Q, self._e, self._h, self._g, self._hs, self._sr,
+                               self._cq, self._cqh, self._pH, self._T,
                                self._F, self._t, pH, T, dt, F, act, *self._args,
                                conv, iters, nsub)
         else:
             _rod3d.batch_step(self._X, self._q, self._fc, self._e, self._h, self._g, self._hs,
-                              self._sr, self._pH, self._T, self._F, self._t, pH, T, dt, F, act,
+                              self._sr, self._cq, self._cqh, self._pH, self._T, self._F, self._t, pH, T, dt, F, act,
                               *self._args, conv, iters, nsub)
 
     # ----------------------------------------------------------------- accessors
@@ -471,7 +499,7 @@ class RomModel:
 
     def copy_state(self, src: int, dst: int):
         """Copy the committed state of copy ``src`` into copy ``dst``."""
-        names = ["_e", "_h", "_g", "_hs", "_sr", "_pH", "_T", "_F", "_t"]
+        names = ["_e", "_h", "_g", "_hs", "_sr", "_cq", "_cqh", "_pH", "_T", "_F", "_t"]
         names += ["_Q"] if self.kernel == "planar" else ["_X", "_q", "_fc"]
         for nm in names:
             a = getattr(self, nm)

@@ -341,3 +341,43 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
         cell_zone=scene.zone_of_cell(), cell_radius=radius, rod_cells=rod_cells,
         rod_origin=origin, rod_rot=rot, axis_offset=np.array([xc_axis, 0.0, 0.0]),
         area_mm2=A_out, width_mm=math.sqrt(A_out))
+
+
+# ------------------------------------------------------- compliant-law constants
+def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
+    """(n_pts, 4) hoop constants (k11, c1, c2, c3) of every gel fibre point (0 on wall
+    points) for the compliant section law.
+
+    Per element, the row of the element's layer at its quadrature height (gel
+    diameters and offsets interpolated in z, as the fibre rule) is solved by
+    ``wall_modes.row_constants_nonlinear``: the plane-strain wall of the whole row (a
+    ring for ``outer='circle'``) with every hole expanding, each cell's constants from
+    its own wall (cached per row geometry).
+    """
+    from . import wall_modes
+    out = np.zeros((sec.n_pts, 4))
+    epu = sec.elements_per_unit
+    for r in range(sec.n_rods):
+        for e in range(sec.n_el):
+            g = r * sec.n_el + e
+            j = e // epu
+            zeta = ((e % epu) + 0.5) / epu
+            row = []
+            for i in range(scene.Lh):
+                cell = scene.cells[int(sec.rod_cells[r, j, i])]
+                d = cell.d_bottom_mm + zeta * (cell.d_top_mm - cell.d_bottom_mm)
+                ox = cell.offset_bottom_mm[0] + zeta * (cell.offset_top_mm[0] -
+                                                        cell.offset_bottom_mm[0])
+                oy = cell.offset_bottom_mm[1] + zeta * (cell.offset_top_mm[1] -
+                                                        cell.offset_bottom_mm[1])
+                row.append((d, ox, oy))
+            cc = wall_modes.row_constants_nonlinear(row, scene.D_mm, scene.outer, nu)
+            for p in range(int(sec.pt_off[g]), int(sec.pt_off[g + 1])):
+                if sec.pt_wg[p] != 0.0:
+                    if sec.pt_ws[p] != 0.0:
+                        raise ValueError("a fibre point carries both wall and gel weight; "
+                                         "the compliant law needs separate points")
+                    i = scene.cells[int(sec.pt_cell[p])].column
+                    out[p] = cc[i, 1:5]
+    out.setflags(write=False)
+    return out

@@ -13,7 +13,8 @@ from .model import RomModel
 
 
 def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per_unit: int = 2,
-                 equilibrium: bool = True, time_substeps: int = 12, **options) -> Result:
+                 equilibrium: bool = True, time_substeps: int = 12, ramp: bool = False,
+                 **options) -> Result:
     """Step ``scene`` through ``protocol`` (None: Table 1) with one ``RomModel`` copy.
 
     ``equilibrium=True`` (default, the paper's quasi-static reading): the gel is at
@@ -33,21 +34,34 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
     protocol = table1() if protocol is None else protocol
     if not isinstance(protocol, Protocol):
         raise ValueError(f"protocol={protocol!r} must be a solver.scenes.Protocol or None")
-    n_sub = check_int("time_substeps", time_substeps, 1, 60)
+    n_sub = check_int("time_substeps", time_substeps, 1, 240 if ramp else 60)
     fr = 2.0 ** np.arange(n_sub)
     fr = fr / fr.sum()
     t0 = time.perf_counter()
+    options.setdefault("section_law", "compliant")
     model = RomModel(scene, elements_per_unit=elements_per_unit, equilibrium=equilibrium,
                      **options)
     nz = scene.n_zones
     hist = {k: [] for k in ("time_s", "pH", "T_K", "bending_angle_deg", "tip_position_mm",
                             "converged", "iterations", "substeps")}
     converged, message = True, ""
+    pH_prev = np.full(nz, float(scene.ref_pH))
+    T_prev = protocol.steps[0].T_per_zone(nz)
+    F_prev = np.asarray(scene.tip_force_N, dtype=float)
     for k, st in enumerate(protocol.steps):
         F = st.tip_force_N if st.tip_force_N is not None else scene.tip_force_N
         its, subs, ok = 0, 0, True
-        for f in fr:
-            status = model.step(st.pH_per_zone(nz), st.T_per_zone(nz), st.duration_s * f, F)
+        pH_k, T_k, F_k = st.pH_per_zone(nz), st.T_per_zone(nz), np.asarray(F, dtype=float)
+        if ramp:
+            a1 = np.arange(1, n_sub + 1) / n_sub
+            plan = [(pH_prev + a * (pH_k - pH_prev),
+                     T_prev + (a - 0.5 / n_sub) * (T_k - T_prev),
+                     F_prev + a * (F_k - F_prev), st.duration_s / n_sub) for a in a1]
+        else:
+            plan = [(pH_k, T_k, F, st.duration_s * f) for f in fr]
+        pH_prev, T_prev, F_prev = pH_k, T_k, F_k
+        for pH_s, T_s, F_s, dt_s in plan:
+            status = model.step(pH_s, T_s, dt_s, F_s)
             its += int(status.iterations[0])
             subs += int(status.substeps[0])
             if not status.converged[0]:
@@ -69,7 +83,8 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
             break
     history = {k: np.array(v) for k, v in hist.items()}
     extras = {"kernel": model.kernel, "elements_per_unit": elements_per_unit,
-              "equilibrium": equilibrium, "time_substeps": n_sub,
+              "equilibrium": equilibrium, "time_substeps": n_sub, "ramp": bool(ramp),
+              "section_law": model.section_law,
               "finger_bending_angle_deg": model.bending_angle_deg()[0],
               "finger_tip_position_mm": model.tip_position_mm()[0],
               "contact_force_N": model.contact_force_N()[0],

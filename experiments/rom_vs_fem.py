@@ -1,0 +1,522 @@
+"""ROM against the full FEM on a family of small bending and curling blocks.
+
+Run:  python -m experiments.rom_vs_fem [--quick] --out FILE.json [--write-reference]
+      python -m experiments.rom_vs_fem --fem-only --cases B2x2 ... --meshes 2.0 1.5
+
+Family: validation gel (Fig. 3a, Nv 0.10) with the "liu" SMP (rubbery 10 MPa, glassy
+1.5 GPa), so the blocks bend measurably: bending blocks (Lh, Lv, xi_t) and curling blocks
+(Lv, xi_d[, Lh, xi_t]). For each case, after the paper's Table 1 (actuation pH 2 -> 8 at
+360 K, cooling to 295 K) and after ``scenes.lock_and_unload`` (then pH 2 at 295 K): the
+bending angle and tip position of the FEM on two meshes (the finest is the reference,
+the change from the coarser one its discretisation-error estimate) and of the ROM
+(``section_law`` 'confined' = before, 'compliant' = after this work).
+
+Both models read the protocol the same way: pH and T ramp linearly over each step (the
+FEM's reading; ``simulate_rom(..., ramp=True)``). The FEM solves each protocol step in
+``--fem-time-split`` linear sub-ramps (default 4): one implicit step per hour-long ramp
+leaves a time-discretisation error of ~4 % in the tip displacement (the Maxwell branch
+of the rubbery SMP relaxes in 15 s and lags the ramp; measured here with splits 1, 2, 4, 8
+on the 3 mm mesh, ``--time-study``).
+
+Errors: angle |a_rom - a_fem| / |a_fem|; tip |x_rom - x_fem| / |x_fem - X_tip| (relative
+to the FEM's tip displacement; also reported per block length L).
+Stiffness: S = F L sin(beta) / theta (Eq. 20, beta = 90 deg) of the unactuated block at
+pH 2 under a lateral tip force (ramped over 1 h) at 360 K (rubbery) and 295 K (glassy);
+the ratio S_glassy / S_rubbery is compared.
+
+``--write-reference`` writes tests/data/fem_reference.json (the FEM numbers with mesh
+sizes, command and date) read by tests/solver/rom/test_accuracy.py.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from solver import scenes
+from solver.materials import fig3a_validation
+from solver.result import tip_angle_deg
+from solver.scenes import Protocol, Step
+
+GEL = fig3a_validation(0.10)
+SMP = "liu"
+
+#: the family: name -> builder arguments
+CASES = {
+    "B1x2": dict(kind="bending", Lh=1, Lv=2, xi_t=1.0),
+    "B1x4": dict(kind="bending", Lh=1, Lv=4, xi_t=1.0),
+    "B1x8": dict(kind="bending", Lh=1, Lv=8, xi_t=1.0),
+    "B2x2": dict(kind="bending", Lh=2, Lv=2, xi_t=1.0),
+    "B2x4": dict(kind="bending", Lh=2, Lv=4, xi_t=1.0),
+    "B2x8": dict(kind="bending", Lh=2, Lv=8, xi_t=1.0),
+    "B2x4t05": dict(kind="bending", Lh=2, Lv=4, xi_t=0.5),
+    "B3x2t05": dict(kind="bending", Lh=3, Lv=2, xi_t=0.5),
+    "C1x4d1": dict(kind="curling", Lh=1, Lv=4, xi_t=0.0, xi_d=1.0),
+    "C2x2d05": dict(kind="curling", Lh=2, Lv=2, xi_t=0.5, xi_d=0.5),
+}
+QUICK_CASES = ("B1x2", "B2x2", "B2x4", "C1x4d1")
+STIFF_CASE = "B2x4"
+STIFF_FORCE_N = 5.0
+MESHES = (2.0, 1.5)
+QUICK_MESHES = (3.0, 2.5)
+ROM_SUBSTEPS = 48
+PROTO_NAMES = ("table1", "unload")
+
+
+def make_scene(case):
+    c = CASES[case] if isinstance(case, str) else case
+    if c["kind"] == "bending":
+        return scenes.bending_block(c["Lh"], c["Lv"], c["xi_t"], gel=GEL, smp=SMP)
+    return scenes.curling_block(c["Lv"], c["xi_d"], Lh=c["Lh"], xi_t_mm=c["xi_t"], gel=GEL,
+                                smp=SMP)
+
+
+def split_protocol(protocol: Protocol, m: int, ref_pH: float) -> Protocol:
+    """The same piecewise-linear ramps in m sub-steps per step (FEM reading)."""
+    out = []
+    pH_prev = ref_pH
+    T_prev = protocol.steps[0].T_K
+    for st in protocol.steps:
+        pH1, T1 = np.asarray(st.pH, float), np.asarray(st.T_K, float)
+        pH0, T0 = np.asarray(pH_prev, float), np.asarray(T_prev, float)
+        for k in range(1, m + 1):
+            a = k / m
+            pH = pH0 + a * (pH1 - pH0)
+            T = T0 + a * (T1 - T0)
+            out.append(Step(pH=pH.tolist() if pH.ndim else float(pH),
+                            T_K=T.tolist() if T.ndim else float(T),
+                            duration_s=st.duration_s / m, tip_force_N=st.tip_force_N))
+        pH_prev, T_prev = st.pH, st.T_K
+    return Protocol(tuple(out))
+
+
+# ------------------------------------------------------------------------- FEM
+def _region_plane(mesh, z0, reg):
+    from solver.fem.simulate import plane_weights
+    X = mesh.nodes
+    H = mesh.hexes[mesh.region == reg]
+    out = []
+    for face in ((0, 1, 2, 3), (4, 5, 6, 7)):
+        q = H[:, face]
+        out.append(q[np.all(np.abs(X[q, 2] - z0) <= 1e-9, axis=1)])
+    q = np.concatenate(out)
+    _, first = np.unique(np.sort(q, axis=1), axis=0, return_index=True)
+    q = q[np.sort(first)]
+    return plane_weights(X, q) + (q,)
+
+
+def fem_run(scene, protocol, mesh_size_mm, time_split=4, record=None):
+    """FEM run (same set-up and post-processing as ``solver.fem.simulate_fem``) of the
+    protocol split in ``time_split`` sub-ramps; returns per original step the angle, tip,
+    and the wall-only / gel-only top centroids (end-zone diagnostics)."""
+    from solver.fem.simulate import (_face_quads, build_solver, plane_weights, scene_mesh,
+                                     section_centroid)
+    t0 = time.perf_counter()
+    proto = split_protocol(protocol, time_split, scene.ref_pH)
+    mesh = scene_mesh(scene, mesh_size_mm)
+    nz, zc = scene.n_zones, scene.zone_of_cell()
+    T0 = proto.steps[0].T_per_zone(nz)[zc][mesh.cell_index]
+    sol = build_solver(scene, mesh, T0_K=T0)
+    qt = _face_quads(mesh, scene.Lv * scene.h_mm)
+    top = plane_weights(mesh.nodes, qt) + (qt,)
+    gtop = _region_plane(mesh, scene.Lv * scene.h_mm, 0)
+    wtop = _region_plane(mesh, scene.Lv * scene.h_mm, 1)
+    rows = []
+    for k, st in enumerate(proto.steps, start=1):
+        F = scene.tip_force_N if st.tip_force_N is None else st.tip_force_N
+        loads = np.zeros((mesh.n_nodes, 3))
+        loads[mesh.top] = np.asarray(F, dtype=float) / len(mesh.top)
+        kw = dict(pH_cell=st.pH_per_zone(nz)[zc], T_cell=st.T_per_zone(nz)[zc],
+                  dt=st.duration_s, loads=loads)
+        s = sol.solve_step(max_cuts=10, **kw)
+        if not s.converged:          # retry: finer cut-back, energy line search
+            s = sol.solve_step(max_cuts=16, line_search="energy", **kw)
+        if not s.converged:
+            return dict(converged=False, message=s.message, mesh_size_mm=mesh_size_mm)
+        if k % time_split == 0:
+            x = sol.deformed_nodes()
+            c, n = section_centroid(x, top)
+            cw, nw = section_centroid(x, wtop)
+            cg, _ = section_centroid(x, gtop)
+            rows.append(dict(angle_deg=tip_angle_deg(n), tip_mm=c.tolist(),
+                             tip_tangent=n.tolist(), wall_top_mm=cw.tolist(),
+                             wall_top_angle_deg=tip_angle_deg(nw), gel_top_mm=cg.tolist()))
+            if record is not None:
+                print(f"  [{mesh_size_mm} mm] step {k // time_split}: angle "
+                      f"{rows[-1]['angle_deg']:.4f} tip {np.round(c, 3)} "
+                      f"({time.perf_counter() - t0:.0f} s)", file=record, flush=True)
+    return dict(converged=True, mesh_size_mm=mesh_size_mm, n_dofs=3 * mesh.n_nodes,
+                time_split=time_split, wall_time_s=time.perf_counter() - t0, steps=rows)
+
+
+def stiffness_protocol(T_K, F_N, axis=0):
+    f = [0.0, 0.0, 0.0]
+    f[axis] = F_N
+    return Protocol((Step(pH=2.0, T_K=T_K, duration_s=3600.0, tip_force_N=tuple(f)),))
+
+
+def periodic_column_fem(mesh_size_mm, d_mm=16.0, pH=8.0, T_K=360.0, strains=(0.10, 0.11, 0.12)):
+    """Axial strain of an infinitely long column of identical cells (no end effects).
+
+    One layer of ``bending_block(1, 1)`` with rollers on both faces (u_z = 0 at the base,
+    u_z = eps h uniform on the top, in-plane rigid modes pinned at two base corners): by
+    symmetry and periodicity the interface planes of a long prismatic column stay
+    plane and shear-free, so this is its generalized plane-strain section. pH 2 -> pH in
+    6 ramped 1 h steps at T, then a 1e6 s hold (the SMP fully relaxed); the axial
+    reaction N(eps) at a few prescribed strains, its zero by quadratic interpolation.
+    Also the gel/wall interface's area stretch mu = sqrt(A / A0) at mid-height."""
+    from solver.fem.materials import GelAdapter, SMPAdapter
+    from solver.fem.simulate import scene_mesh
+    from solver.fem.solver import FEMSolver
+    from solver.materials.smp_params import get_smp_preset
+    sc = scenes.bending_block(1, 1, 0.0, d0_mm=d_mm, gel=GEL, smp=SMP)
+    H = sc.h_mm
+    Ns, mus = [], []
+    t0 = time.perf_counter()
+    for eps in strains:
+        mesh = scene_mesh(sc, mesh_size_mm)
+        mats = {0: GelAdapter(sc.gel, ref_pH=sc.ref_pH),
+                1: SMPAdapter.from_params(get_smp_preset(sc.smp))}
+        sol = FEMSolver.from_mesh(mesh, mats, T0=T_K)
+        X = mesh.nodes
+        b = np.asarray(mesh.bottom)
+        sol.add_dirichlet("bot", b, components=(2,))
+        sol.add_dirichlet("top", mesh.top, components=(2,))
+        xmin, xmax, ymin = X[b, 0].min(), X[b, 0].max(), X[b, 1].min()
+        ca = b[np.argmin(np.hypot(X[b, 0] - xmin, X[b, 1] - ymin))]
+        cb = b[np.argmin(np.hypot(X[b, 0] - xmax, X[b, 1] - ymin))]
+        sol.add_dirichlet("pin", [ca], components=(0, 1))
+        sol.add_dirichlet("pin2", [cb], components=(1,))
+        pHs = np.linspace(sc.ref_pH, pH, 7)[1:]
+        for k, p in enumerate(pHs):
+            st = sol.solve_step(pH=float(p), T=T_K, dt=3600.0,
+                                prescribed={"top": eps * H * (k + 1) / len(pHs)}, max_cuts=12)
+            if not st.converged:
+                raise RuntimeError(f"periodic cell did not converge: {st.message}")
+        st = sol.solve_step(pH=float(pH), T=T_K, dt=1e6, prescribed={"top": eps * H})
+        Ns.append(float(sol.reaction("top")[2]))
+        itf = np.asarray(mesh.gel_wall_interface)
+        zs = np.unique(np.round(X[itf, 2], 9))
+        zm = zs[np.argmin(np.abs(zs - 0.5 * H))]
+        ring = itf[np.abs(X[itf, 2] - zm) < 1e-9]
+        o = ring[np.argsort(np.arctan2(X[ring, 1], X[ring, 0]))]
+        x = sol.deformed_nodes()
+
+        def area(P):
+            return 0.5 * abs(np.sum(P[:, 0] * np.roll(P[:, 1], -1) - np.roll(P[:, 0], -1) * P[:, 1]))
+        mus.append(math.sqrt(area(x[o]) / area(X[o])))
+    c = np.polyfit(strains, Ns, 2)
+    roots = [r.real for r in np.roots(c) if abs(r.imag) < 1e-12 and min(strains) - 0.05 < r.real < max(strains) + 0.05]
+    eps0 = float(roots[0])
+    mu0 = float(np.interp(eps0, strains, mus))
+    return dict(mesh_size_mm=mesh_size_mm, d_mm=d_mm, pH=pH, T_K=T_K, strains=list(strains),
+                N=Ns, mu=mus, strain=eps0, mu_area=mu0, wall_time_s=time.perf_counter() - t0)
+
+
+def periodic_column_rom(d_mm=16.0, pH=8.0, T_K=360.0, law="compliant"):
+    """The ROM's homogeneous column (same cell, fully relaxed): axial strain and mu."""
+    from solver.rom import RomModel
+    sc = scenes.bending_block(1, 4, 0.0, d0_mm=d_mm, gel=GEL, smp=SMP)
+    m = RomModel(sc, equilibrium=True, section_law=law)
+    for p in np.linspace(sc.ref_pH, pH, 7)[1:]:
+        m.step(float(p), T_K, 3600.0)
+    m.step(float(pH), T_K, 1e6)
+    strain = m.tip_position_mm()[0, 0, 2] / sc.length_mm - 1.0
+    mu = float("nan")
+    if law == "compliant":
+        g = np.flatnonzero(m.sec.pt_wg > 0)[0]
+        lam = 1.0 + strain
+        tau = math.sqrt(1.0 - m.smp.nu * (lam * lam - 1.0))
+        mu = tau + m._cq[0, g, 1]
+    return dict(strain=float(strain), mu_area=float(mu))
+
+
+# ------------------------------------------------------------------------- ROM
+def rom_run(scene, protocol, law, ramp=True, n_sub=ROM_SUBSTEPS, **kw):
+    from solver.rom import simulate_rom
+    t0 = time.perf_counter()
+    r = simulate_rom(scene, protocol, ramp=ramp, time_substeps=n_sub if ramp else 12,
+                     section_law=law, **kw)
+    h = r.history
+    steps = [dict(angle_deg=float(a), tip_mm=np.asarray(t).tolist())
+             for a, t in zip(h["bending_angle_deg"], h["tip_position_mm"])]
+    return dict(converged=bool(r.converged), steps=steps, wall_time_s=time.perf_counter() - t0)
+
+
+# ----------------------------------------------------------------------- tables
+def _pick(run, which):
+    """(angle, tip) after Table 1 (step 7) or after unloading (step 8)."""
+    i = 6 if which == "table1" else 7
+    s = run["steps"][i]
+    return s["angle_deg"], np.asarray(s["tip_mm"])
+
+
+def errors(scene, rom, fem, which):
+    a_r, t_r = _pick(rom, which)
+    a_f, t_f = _pick(fem, which)
+    X = np.array([0.5 * (scene.Lh - 1) * scene.D_mm, 0.0, scene.length_mm])
+    if scene.kind == "curling" or scene.plane is None:
+        X = np.array([0.5 * (scene.Lh - 1) * scene.D_mm, 0.0, scene.length_mm])
+    disp = np.linalg.norm(t_f - X)
+    return dict(angle_rom=a_r, angle_fem=a_f,
+                angle_err=abs(a_r - a_f) / abs(a_f) if abs(a_f) > 1e-6 else None,
+                tip_rom=t_r.tolist(), tip_fem=t_f.tolist(),
+                tip_err=float(np.linalg.norm(t_r - t_f) / disp),
+                tip_err_L=float(np.linalg.norm(t_r - t_f) / scene.length_mm))
+
+
+def fem_cache_path(args):
+    return Path(args.fem_cache)
+
+
+def load_cache(path):
+    if path.exists():
+        return json.loads(path.read_text())
+    return {}
+
+
+def run_fem_cases(args, cache, cases, meshes):
+    path = fem_cache_path(args)
+    for case in cases:
+        sc = make_scene(case)
+        for h in meshes:
+            key = f"{case}@{h:g}"
+            if key in cache and cache[key].get("converged"):
+                continue
+            print(f"FEM {key} ...", flush=True)
+            r = fem_run(sc, scenes.lock_and_unload(), h, args.fem_time_split, record=sys.stdout)
+            r["case"] = case
+            cache[key] = r
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(cache, indent=1))
+    if args.stiffness:
+        sc = make_scene(STIFF_CASE)
+        for h in meshes:
+            for T in (360.0, 295.0):
+                key = f"stiff:{STIFF_CASE}@{h:g}@{T:g}"
+                if key in cache and cache[key].get("converged"):
+                    continue
+                print(f"FEM {key} ...", flush=True)
+                r = fem_run(sc, stiffness_protocol(T, STIFF_FORCE_N), h, args.fem_time_split,
+                            record=sys.stdout)
+                cache[key] = r
+                path.write_text(json.dumps(cache, indent=1))
+    return cache
+
+
+def stiffness_from(run, scene, F):
+    a = math.radians(run["steps"][0]["angle_deg"])
+    return F * scene.length_mm / a if a > 0 else float("nan")
+
+
+def build_tables(cache, cases, meshes, laws=("confined", "compliant")):
+    fine, coarse = max(meshes, key=lambda h: -h), min(meshes, key=lambda h: -h)
+    fine, coarse = min(meshes), max(meshes)
+    out = {"cases": {}, "stiffness": None}
+    for case in cases:
+        kf, kc = f"{case}@{fine:g}", f"{case}@{coarse:g}"
+        if kf not in cache or not cache[kf].get("converged"):
+            continue
+        sc = make_scene(case)
+        fem = cache[kf]
+        entry = {"spec": CASES[case], "fem_mesh_mm": fine, "fem": {}, "rom": {}}
+        for which in PROTO_NAMES:
+            a_f, t_f = _pick(fem, which)
+            d = dict(angle_deg=a_f, tip_mm=t_f.tolist())
+            if kc in cache and cache[kc].get("converged"):
+                a_c, t_c = _pick(cache[kc], which)
+                X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
+                d["coarse_mesh_mm"] = coarse
+                d["angle_change_rel"] = abs(a_f - a_c) / abs(a_f) if abs(a_f) > 1e-6 else None
+                d["tip_change_rel"] = float(np.linalg.norm(t_f - t_c) / np.linalg.norm(t_f - X))
+            entry["fem"][which] = d
+        for law in laws:
+            r = rom_run(sc, scenes.lock_and_unload(), law)
+            entry["rom"][law] = {w: errors(sc, r, fem, w) for w in PROTO_NAMES}
+            entry["rom"][law]["wall_time_s"] = r["wall_time_s"]
+        out["cases"][case] = entry
+    # stiffness
+    sc = make_scene(STIFF_CASE)
+    kr, kg = f"stiff:{STIFF_CASE}@{fine:g}@360", f"stiff:{STIFF_CASE}@{fine:g}@295"
+    if kr in cache and kg in cache:
+        Sr = stiffness_from(cache[kr], sc, STIFF_FORCE_N)
+        Sg = stiffness_from(cache[kg], sc, STIFF_FORCE_N)
+        st = {"case": STIFF_CASE, "force_N": STIFF_FORCE_N, "fem_mesh_mm": fine,
+              "fem": dict(S_rubbery=Sr, S_glassy=Sg, ratio=Sg / Sr), "rom": {}}
+        kr2, kg2 = f"stiff:{STIFF_CASE}@{coarse:g}@360", f"stiff:{STIFF_CASE}@{coarse:g}@295"
+        if kr2 in cache and kg2 in cache:
+            r2 = (stiffness_from(cache[kg2], sc, STIFF_FORCE_N) /
+                  stiffness_from(cache[kr2], sc, STIFF_FORCE_N))
+            st["fem"]["ratio_change_rel"] = abs(r2 - Sg / Sr) / (Sg / Sr)
+        for law in laws:
+            S = {}
+            for T, nm in ((360.0, "S_rubbery"), (295.0, "S_glassy")):
+                r = rom_run(sc, stiffness_protocol(T, STIFF_FORCE_N), law)
+                S[nm] = STIFF_FORCE_N * sc.length_mm / math.radians(r["steps"][0]["angle_deg"])
+            S["ratio"] = S["S_glassy"] / S["S_rubbery"]
+            S["ratio_err"] = abs(S["ratio"] - Sg / Sr) / (Sg / Sr)
+            S["S_rubbery_err"] = abs(S["S_rubbery"] - Sr) / Sr
+            S["S_glassy_err"] = abs(S["S_glassy"] - Sg) / Sg
+            st["rom"][law] = S
+        out["stiffness"] = st
+    return out
+
+
+def print_tables(tab):
+    def f(v, p=2):
+        return "  n/a " if v is None else f"{100 * v:6.{p}f}"
+    print(f"{'case':9s} {'proto':6s} {'FEM angle':>9s} {'dFEM%':>6s} | "
+          f"{'conf angle':>10s} {'err%':>6s} {'tip%':>6s} | {'compl angle':>11s} {'err%':>6s} "
+          f"{'tip%':>6s} {'tip/L%':>6s}")
+    for case, e in tab["cases"].items():
+        for w in PROTO_NAMES:
+            fem = e["fem"][w]
+            c = e["rom"].get("confined", {}).get(w)
+            n = e["rom"].get("compliant", {}).get(w)
+            line = f"{case:9s} {w:6s} {fem['angle_deg']:9.4f} {f(fem.get('angle_change_rel'))} | "
+            line += (f"{c['angle_rom']:10.4f} {f(c['angle_err'])} {f(c['tip_err'])} | "
+                     if c else " " * 27 + "| ")
+            line += (f"{n['angle_rom']:11.4f} {f(n['angle_err'])} {f(n['tip_err'])} "
+                     f"{f(n['tip_err_L'])}" if n else "")
+            print(line)
+    st = tab.get("stiffness")
+    if st:
+        fe = st["fem"]
+        print(f"stiffness {st['case']} F={st['force_N']} N: FEM S_rub {fe['S_rubbery']:.4g} "
+              f"S_glass {fe['S_glassy']:.4g} ratio {fe['ratio']:.2f} "
+              f"(mesh change {f(fe.get('ratio_change_rel'))} %)")
+        for law, S in st["rom"].items():
+            print(f"  ROM {law:9s}: S_rub {S['S_rubbery']:.4g} ({f(S['S_rubbery_err'])} %) "
+                  f"S_glass {S['S_glassy']:.4g} ({f(S['S_glassy_err'])} %) ratio "
+                  f"{S['ratio']:.2f} ({f(S['ratio_err'])} %)")
+
+
+def write_reference(cache, cases, meshes, path, argv, periodic=None):
+    fine, coarse = min(meshes), max(meshes)
+    ref = {"description": "FEM reference for tests/solver/rom/test_accuracy.py: validation "
+                          "gel (Nv 0.10) + liu SMP blocks; protocol scenes.lock_and_unload() "
+                          "read as linear ramps per step (FEM), each step split into "
+                          "time_split sub-ramps; 'table1' = after step 7, 'unload' = after "
+                          "step 8",
+           "command": "python -m experiments.rom_vs_fem " + " ".join(argv),
+           "date": datetime.date.today().isoformat(),
+           "gel": "fig3a_validation(0.10)", "smp": SMP, "mesh_size_mm": fine,
+           "coarse_mesh_size_mm": coarse, "cases": {}, "stiffness": None}
+    for case in cases:
+        kf, kc = f"{case}@{fine:g}", f"{case}@{coarse:g}"
+        if kf not in cache or not cache[kf].get("converged"):
+            continue
+        sc = make_scene(case)
+        e = {"spec": CASES[case], "n_dofs": cache[kf]["n_dofs"],
+             "time_split": cache[kf]["time_split"], "wall_time_s": cache[kf]["wall_time_s"]}
+        for w in PROTO_NAMES:
+            a, t = _pick(cache[kf], w)
+            d = {"angle_deg": a, "tip_mm": t.tolist()}
+            if kc in cache and cache[kc].get("converged"):
+                a2, t2 = _pick(cache[kc], w)
+                X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
+                d["coarse_angle_deg"] = a2
+                d["coarse_tip_mm"] = t2.tolist()
+                d["angle_change_rel"] = abs(a - a2) / abs(a) if abs(a) > 1e-6 else None
+                d["tip_change_rel"] = float(np.linalg.norm(t - t2) / np.linalg.norm(t - X))
+            e[w] = d
+        ref["cases"][case] = e
+    sc = make_scene(STIFF_CASE)
+    kr, kg = f"stiff:{STIFF_CASE}@{fine:g}@360", f"stiff:{STIFF_CASE}@{fine:g}@295"
+    if kr in cache and kg in cache:
+        Sr = stiffness_from(cache[kr], sc, STIFF_FORCE_N)
+        Sg = stiffness_from(cache[kg], sc, STIFF_FORCE_N)
+        ref["stiffness"] = {"case": STIFF_CASE, "spec": CASES[STIFF_CASE],
+                            "force_N": STIFF_FORCE_N, "S_rubbery": Sr, "S_glassy": Sg,
+                            "ratio": Sg / Sr}
+        kr2, kg2 = f"stiff:{STIFF_CASE}@{coarse:g}@360", f"stiff:{STIFF_CASE}@{coarse:g}@295"
+        if kr2 in cache and kg2 in cache:
+            r2 = (stiffness_from(cache[kg2], sc, STIFF_FORCE_N) /
+                  stiffness_from(cache[kr2], sc, STIFF_FORCE_N))
+            ref["stiffness"]["ratio_change_rel"] = abs(r2 - Sg / Sr) / (Sg / Sr)
+    ref["periodic_column"] = periodic
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(ref, indent=1))
+    print(f"wrote {path}")
+
+
+def time_study(args):
+    sc = make_scene("B2x2")
+    out = {}
+    for m in (1, 2, 4, 8):
+        r = fem_run(sc, scenes.lock_and_unload(), 3.0, m)
+        out[m] = {w: _pick(r, w) for w in PROTO_NAMES}
+        print(f"time split {m}: " + ", ".join(
+            f"{w} angle {out[m][w][0]:.4f} tip z {out[m][w][1][2]:.4f}" for w in PROTO_NAMES),
+            flush=True)
+    return {str(k): {w: [v[0], v[1].tolist()] for w, v in d.items()} for k, d in out.items()}
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out", default="experiments/results/rom_vs_fem.json")
+    ap.add_argument("--cases", nargs="*", default=None)
+    ap.add_argument("--meshes", nargs="*", type=float, default=None)
+    ap.add_argument("--fem-cache", default="experiments/results/rom_vs_fem_fem_cache.json")
+    ap.add_argument("--fem-time-split", type=int, default=4)
+    ap.add_argument("--fem-only", action="store_true", help="run/cache the FEM cases only")
+    ap.add_argument("--no-stiffness", dest="stiffness", action="store_false")
+    ap.add_argument("--time-study", action="store_true")
+    ap.add_argument("--periodic-meshes", nargs="*", type=float, default=None,
+                    help="meshes of the periodic (long-column) cell; default 2 1.5 1 "
+                         "(quick: 3 2)")
+    ap.add_argument("--write-reference", action="store_true")
+    ap.add_argument("--reference", default="tests/data/fem_reference.json")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    cases = args.cases or list(QUICK_CASES if args.quick else CASES)
+    meshes = tuple(args.meshes or (QUICK_MESHES if args.quick else MESHES))
+    if args.time_study:
+        res = time_study(args)
+        Path(args.out).write_text(json.dumps({"time_study": res}, indent=1))
+        return
+    cache = load_cache(fem_cache_path(args))
+    cache = run_fem_cases(args, cache, cases, meshes)
+    pmeshes = tuple(args.periodic_meshes or ((3.0, 2.0) if args.quick else (2.0, 1.5, 1.0)))
+    for h in pmeshes:
+        key = f"periodic@{h:g}"
+        if key not in cache:
+            print(f"FEM {key} ...", flush=True)
+            cache[key] = periodic_column_fem(h)
+            fem_cache_path(args).write_text(json.dumps(cache, indent=1))
+    if args.fem_only:
+        return
+    tab = build_tables(cache, cases, meshes)
+    tab["periodic"] = {"fem": [cache[f"periodic@{h:g}"] for h in pmeshes],
+                       "rom": {law: periodic_column_rom(law=law)
+                               for law in ("confined", "compliant")}}
+    tab.update(quick=args.quick, meshes=list(meshes), fem_time_split=args.fem_time_split,
+               rom_substeps=ROM_SUBSTEPS, wall_time_s=time.perf_counter() - t0)
+    print_tables(tab)
+    per = tab["periodic"]
+    print("periodic column (d 16 mm, pH 8, 360 K relaxed): FEM strain " + ", ".join(
+        f"{100 * r['strain']:.3f} % ({r['mesh_size_mm']:g} mm, mu {r['mu_area']:.4f})"
+        for r in per["fem"]) + "; ROM " + ", ".join(
+        f"{law} {100 * r['strain']:.3f} % (mu {r['mu_area']:.4f})"
+        for law, r in per["rom"].items()))
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(tab, indent=1, default=float))
+    print(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
+    if args.write_reference:
+        write_reference(cache, cases, meshes, args.reference, argv,
+                        periodic=[cache[f"periodic@{h:g}"] for h in pmeshes])
+
+
+if __name__ == "__main__":
+    main()

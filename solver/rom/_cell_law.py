@@ -1,0 +1,370 @@
+"""Compliant cell law of the fibre sections (numba): gel cores that expand laterally
+against their wall, St Venant-Kirchhoff wall fibres.
+
+Why. The ``confined`` law (``_section.sections``) holds every gel core at its reference
+lateral stretch, so all of its swelling goes axial, and treats the wall as linear in the
+engineering strain. The full model (``solver.fem``) shows the validation gel pushing a
+rubbery (10 MPa) frame out by ~25 % laterally: a laterally held core overestimates the
+axial strain of a column by ~75 % (18.2 % against 10.3 % for a 16 mm core, pH 8).
+
+Model (per gel fibre point, per unit reference gel area A_h; lam = 1 + e the fibre
+stretch, plane sections). The gel is homogeneous in its core: F' = diag(mu, mu, lam)
+on the swollen reference, a = mu^2 its area ratio, J = lam0^3 a lam. The wall of the
+cell is in generalized plane strain at axial stretch lam: its free Poisson contraction
+tau (1/2 (tau^2 - 1) = -nu E_zz, E_zz = 1/2 (lam^2 - 1)) plus an in-plane field that
+changes the hole area to A = A_h (tau + s)^2 (s: the hole's equivalent radial strain,
+a = (tau + s)^2). For a St Venant-Kirchhoff / Prony wall with a constant Poisson ratio
+(the FEM's law) the Green-Lagrange strain is E_uni(lam) + tau^2 E'(sigma), sigma = s / tau,
+E' the in-plane field of the plane-strain problem at hole strain sigma; the cross terms
+with the uniaxial state vanish exactly (S_uni has only a zz part, E' none; the in-plane
+stress of E' contracts to zero with E_uni's (-nu, -nu, 1) pattern). So the uniaxial part
+stays in the wall fibres (S = E(t) * E_zz, P = lam S, exactly the FEM's 1D law) and each
+cell adds the wall energy tau^4 W_ps(sigma) = 1/2 k11 gamma^2 with the hoop measure
+    gamma = tau^2 phi(sigma),  phi = sigma sqrt(1 + c1 sigma + c2 sigma^2 + c3 sigma^3)
+from the nonlinear plane-strain solve of the row (``wall_modes.solve_row_nonlinear``;
+phi extends linearly outside [S_LO, S_HI]). Viscoelastic wall: one Prony recursion on
+gamma per gel point (the in-plane field's shape held fixed, as the wall fibres do),
+    Q = E_inf k11 gamma + sum_b h_b,  h_b <- decay_b h_b + gE_b k11 (gamma - gamma_old).
+Energy per A_h (incremental potential of the step):
+    Pi(lam, s) = W'(a, lam) + W_Q(gamma)
+with the gel's W'_a = lam sigma_r = G/lam0 - G/(lam0^3 a) - lam Pi(J) and
+W'_lam = a sigma_z = G lam/lam0 - G/(lam0^3 lam) - a Pi(J) (Marcombe law, nominal).
+The lateral unknown s solves Pi_s = 0 per fibre (safeguarded Newton from the committed
+s); the fibre stress is Pi_lam and its tangent the condensed Pi_ll - Pi_ls^2 / Pi_ss,
+so the rod's Newton stays consistent. Linear limit: the composite cylinder,
+p = (2 E / kappa) (mu - 1 + nu e) and the wall's extra axial force 2 nu A_h p, with
+kappa = 4 / k11 the plane-strain hole compliance of the real frame section.
+
+Pi(J, pH) comes from a table in v = ln(J / lam0^3) (cubic Hermite) x pH (cubic
+Lagrange, the pH weights of ``cell_gel_weights``), or the exact Donnan kernel off the
+table / with ``use_table`` False.
+
+State per gel point p: q[p] = (gamma, s, lam, ds/dlam) (the last two: a linear
+predictor for the next solve) and qh[p, b] (committed / trial).
+"""
+import math
+
+from numba import njit
+
+from ..materials._donnan import osmotic_pressure
+from ._gel_fiber import (GP_CHI, GP_F, GP_G, GP_IDV, GP_ILAM0, GP_ILAM03, GP_K, GP_KTV,
+                         GP_LNLAM03, GP_NV, GP_V0, GP_DV, GP_XPLUS)
+
+#: local Newton: tolerance on the lateral amplitude s (the last step is applied to the
+#: results to first order, so their error is ~S_TOL^2), iteration cap, step cap
+S_TOL = 1e-6
+S_MAXIT = 40
+S_STEP = 0.2
+A_MIN_EXCESS = 1e-9      # J > 1 + this (the Donnan law is singular at J = 1)
+#: validity range of the fitted stiffening ratio (``wall_modes.S_LO``, ``S_HI``)
+S_LO = -0.025
+S_HI = 0.3
+
+
+@njit(cache=True, inline="always")
+def hoop_phi(x, c1, c2, c3):
+    """phi(x) = x sqrt(r(x)), r = 1 + c1 x + c2 x^2 + c3 x^3, and phi', phi'' (linear
+    extension outside [S_LO, S_HI])."""
+    xb = x
+    if x < S_LO:
+        xb = S_LO
+    elif x > S_HI:
+        xb = S_HI
+    r = 1.0 + xb * (c1 + xb * (c2 + xb * c3))
+    r1 = c1 + xb * (2.0 * c2 + 3.0 * xb * c3)
+    r2 = 2.0 * c2 + 6.0 * xb * c3
+    if r < 1e-3:
+        r = 1e-3
+    q = math.sqrt(r)
+    f = xb * q
+    f1 = q + 0.5 * xb * r1 / q
+    f2 = r1 / q + xb * (0.5 * r2 / q - 0.25 * r1 * r1 / (r * q))
+    if xb != x:
+        return f + f1 * (x - xb), f1, 0.0
+    return f, f1, f2
+
+
+@njit(cache=True, inline="always")
+def _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp):
+    """Pi (MPa) and dPi/dv at v = ln(J / lam0^3): table or exact kernel."""
+    t = (v - v0) * idv
+    if use_table and t >= 0.0 and t < PI.shape[1] - 1:
+        j = int(t)
+        r = t - j
+        r2 = r * r
+        r3 = r2 * r
+        h00 = 2.0 * r3 - 3.0 * r2 + 1.0
+        h10 = (r3 - 2.0 * r2 + r) * dv
+        h01 = 1.0 - h00
+        h11 = (r3 - r2) * dv
+        d00 = (6.0 * r2 - 6.0 * r) * idv
+        d10 = 3.0 * r2 - 4.0 * r + 1.0
+        d11 = 3.0 * r2 - 2.0 * r
+        # straight-line sum over the 4 pH rows (ph_weights keeps i0 + 3 in range)
+        a0 = PI[i0, j]
+        a1 = PIv[i0, j]
+        b0 = PI[i0, j + 1]
+        b1 = PIv[i0, j + 1]
+        p = w0 * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
+        dp = w0 * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
+        a0 = PI[i0 + 1, j]
+        a1 = PIv[i0 + 1, j]
+        b0 = PI[i0 + 1, j + 1]
+        b1 = PIv[i0 + 1, j + 1]
+        p += w1 * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
+        dp += w1 * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
+        a0 = PI[i0 + 2, j]
+        a1 = PIv[i0 + 2, j]
+        b0 = PI[i0 + 2, j + 1]
+        b1 = PIv[i0 + 2, j + 1]
+        p += w2 * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
+        dp += w2 * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
+        a0 = PI[i0 + 3, j]
+        a1 = PIv[i0 + 3, j]
+        b0 = PI[i0 + 3, j + 1]
+        b1 = PIv[i0 + 3, j + 1]
+        p += w3 * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
+        dp += w3 * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
+        return p, dp
+    J = math.exp(gp[GP_LNLAM03] + v)
+    p, dpJ = osmotic_pressure(J, xH, gp[GP_XPLUS] + xH, gp[GP_NV], gp[GP_CHI], gp[GP_F],
+                              gp[GP_K])
+    return gp[GP_KTV] * p, gp[GP_KTV] * dpJ * J
+
+
+@njit(cache=True, inline="always")
+def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI, PIv,
+                   use_table, xH, nu):
+    """Lateral solve of one gel fibre: returns (ok, s, gamma, Pi_lam, condensed tangent,
+    ds/dlam).
+
+    ``Et`` is the wall's tangent modulus of the step and C0 the history part of the hoop
+    stress: Q = Et k11 gamma + C0. ``s0`` the start value of s. Newton stops when the
+    step ds is below S_TOL (1 + |s|); that last step is applied to s, gamma and Pi_lam to
+    first order (Pi_lam + Pi_ls ds), which leaves errors O(ds^2).
+    """
+    G = gp[GP_G]
+    il0 = gp[GP_ILAM0]
+    il03 = gp[GP_ILAM03]
+    v0 = gp[GP_V0]
+    dv = gp[GP_DV]
+    idv = gp[GP_IDV]
+    vmin = -gp[GP_LNLAM03] + A_MIN_EXCESS       # J > 1
+    rad = 1.0 - nu * (lam * lam - 1.0)
+    if not (rad > 0.05) or not (lam > 0.05):
+        return False, s0, 0.0, 0.0, 0.0, 0.0
+    tau = math.sqrt(rad)
+    itau = 1.0 / tau
+    taup = -nu * lam * itau
+    taupp = -nu * itau - nu * nu * lam * lam * itau * itau * itau
+    lnl = math.log(lam)
+    kE = Et * k11
+    s = s0
+    s_prev = s0
+    ok = False
+    a = 0.0
+    P = 0.0
+    Pv = 0.0
+    Wa = 0.0
+    Waa = 0.0
+    Q = 0.0
+    Pss = 0.0
+    gam = 0.0
+    f = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    sig = 0.0
+    for it in range(S_MAXIT):
+        ts = tau + s
+        a = ts * ts
+        bad = not (ts > 0.0)
+        v = 0.0
+        if not bad:
+            v = math.log(a) + lnl
+            bad = not (v > vmin)
+        if bad:
+            if it == 0:
+                return False, s0, 0.0, 0.0, 0.0, 0.0
+            s = 0.5 * (s + s_prev)     # back toward the last valid iterate
+            continue
+        P, Pv = _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp)
+        Wa = G * il0 - G * il03 / a - lam * P
+        Waa = G * il03 / (a * a) - lam * Pv / a
+        sig = s * itau
+        f, f1, f2 = hoop_phi(sig, c1, c2, c3)
+        gam = tau * tau * f
+        gs = tau * f1
+        gss = f2
+        Q = kE * gam + C0
+        As = 2.0 * ts
+        R = Wa * As + Q * gs
+        Pss = Waa * As * As + 2.0 * Wa + kE * gs * gs + Q * gss
+        if not (Pss > 0.0):
+            return False, s, 0.0, 0.0, 0.0, 0.0
+        ds = -R / Pss
+        if ds > S_STEP:
+            ds = S_STEP
+        elif ds < -S_STEP:
+            ds = -S_STEP
+        if abs(ds) <= S_TOL * (1.0 + abs(s)):
+            ok = True
+            break
+        s_prev = s
+        s += ds
+    if not ok:
+        return False, s, 0.0, 0.0, 0.0, 0.0
+    ds_last = ds
+    # resultant and condensed tangent at the converged s (values of the last evaluation)
+    ts = tau + s
+    At = 2.0 * ts
+    As = 2.0 * ts
+    gs = tau * f1
+    gl = taup * (2.0 * tau * f - s * f1)
+    gsl = taup * (f1 - sig * f2)
+    gll = taup * taup * (2.0 * f - 2.0 * sig * f1 + sig * sig * f2) + taupp * (
+        2.0 * tau * f - s * f1)
+    Wl = G * lam * il0 - G * il03 / lam - a * P
+    Wal = -P - Pv
+    Wll = G * il0 + G * il03 / (lam * lam) - a * Pv / lam
+    Pl = Wa * At * taup + Wl + Q * gl
+    Psl = Waa * As * At * taup + Wal * As + Wa * 2.0 * taup + kE * gs * gl + Q * gsl
+    Pll = (Waa * At * At * taup * taup + 2.0 * Wal * At * taup +
+           Wa * (2.0 * taup * taup + At * taupp) + Wll + kE * gl * gl + Q * gll)
+    return (True, s + ds_last, gam + gs * ds_last, Pl + Psl * ds_last,
+            Pll - Psl * Psl / Pss, -Psl / Pss)
+
+
+@njit(cache=True)
+def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
+                E_inf, nu, decay, gE, Et, e_old, h_old, e_new, h_new,
+                q_old, qh_old, q_new, qh_new, pt_cc,
+                gp, PI, PIv, gi0, gw, gxH, use_table,
+                sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel, g_old, g_new,
+                hs_old, hs_new, res, C):
+    """``_section.sections`` with the compliant cell law (module doc): same outputs, plus
+    the trial lateral state (q_new, qh_new) of the gel points. Returns the bad count."""
+    nb = decay.shape[1]
+    nbad = 0
+    for g in range(g0, g0 + n_el):
+        eps = st[g, 2]
+        Kx = st[g, 3]
+        Ky = st[g, 4]
+        N = 0.0
+        Mx = 0.0
+        My = 0.0
+        k00 = 0.0
+        k0x = 0.0
+        k0y = 0.0
+        kxx = 0.0
+        kxy = 0.0
+        kyy = 0.0
+        for p in range(pt_off[g], pt_off[g + 1]):
+            x = pt_x[p]
+            y = pt_y[p]
+            e = eps - Ky * x + Kx * y
+            if not (abs(e) < 0.9):
+                nbad += 1
+            c = pt_cell[p]
+            z = cell_zone[c]
+            s = 0.0
+            k = 0.0
+            lam = 1.0 + e
+            ws = pt_ws[p]
+            if ws != 0.0:
+                # St Venant-Kirchhoff fibre: S = E(t) * E_zz, P = lam S (FEM's 1D law)
+                Egl = e + 0.5 * e * e
+                eo = e_old[p]
+                dE = Egl - (eo + 0.5 * eo * eo)
+                Sm = E_inf * Egl
+                for b in range(nb):
+                    hb = decay[z, b] * h_old[p, b] + gE[z, b] * dE
+                    h_new[p, b] = hb
+                    Sm += hb
+                e_new[p] = e
+                s = ws * lam * Sm
+                k = ws * (lam * lam * Et[z] + Sm)
+            wg = pt_wg[p]
+            if wg != 0.0:
+                k11 = pt_cc[p, 0]
+                gEs = Et[z] - E_inf
+                H = 0.0
+                for b in range(nb):
+                    H += decay[z, b] * qh_old[p, b]
+                g_o = q_old[p, 0]
+                C0 = k11 * (H - gEs * g_o)
+                i0 = gi0[c]
+                # warm start: this copy's last trial s, extrapolated linearly in lam (the
+                # driver resets the trial state to the base state at the start of every
+                # copy's step); the base state's s if that is not usable
+                s0 = q_new[p, 1] + q_new[p, 3] * (lam - q_new[p, 2])
+                if not (abs(s0) < 2.0):
+                    s0 = q_old[p, 1]
+                ok, sl, gam, sg, dsg, slope = gel_cell_point(lam, s0, k11, pt_cc[p, 1],
+                                                      pt_cc[p, 2], pt_cc[p, 3], Et[z], C0,
+                                                      gp, i0, gw[c, 0], gw[c, 1], gw[c, 2],
+                                                      gw[c, 3], PI, PIv, use_table, gxH[c],
+                                                      nu)
+                if not ok:
+                    nbad += 1
+                    sl = q_old[p, 1]
+                    gam = g_o
+                    sg = 0.0
+                    dsg = 0.0
+                    slope = 0.0
+                q_new[p, 0] = gam
+                q_new[p, 1] = sl
+                q_new[p, 2] = lam
+                q_new[p, 3] = slope
+                dg = gam - g_o
+                for b in range(nb):
+                    qh_new[p, b] = decay[z, b] * qh_old[p, b] + gE[z, b] * dg
+                s += wg * sg
+                k += wg * dsg
+            N += s
+            Mx += s * y
+            My -= s * x
+            k00 += k
+            k0x += k * y
+            k0y -= k * x
+            kxx += k * y * y
+            kxy -= k * x * y
+            kyy += k * x * x
+        for i in range(6):
+            res[g, i] = 0.0
+            for j in range(6):
+                C[g, i, j] = 0.0
+        res[g, 2] = N
+        res[g, 3] = Mx
+        res[g, 4] = My
+        C[g, 2, 2] = k00
+        C[g, 2, 3] = k0x
+        C[g, 3, 2] = k0x
+        C[g, 2, 4] = k0y
+        C[g, 4, 2] = k0y
+        C[g, 3, 3] = kxx
+        C[g, 3, 4] = kxy
+        C[g, 4, 3] = kxy
+        C[g, 4, 4] = kyy
+        g_new[g, 0] = st[g, 0]
+        g_new[g, 1] = st[g, 1]
+        g_new[g, 2] = st[g, 5]
+        for q in range(sh_off[g], sh_off[g + 1]):
+            z = cell_zone[sh_cell[q]]
+            for m in range(3):
+                sidx = m if m < 2 else 5
+                gm = st[g, sidx]
+                t = E_inf * gm
+                dg = gm - g_old[g, m]
+                for b in range(nb):
+                    hb = decay[z, b] * hs_old[q, m, b] + gE[z, b] * dg
+                    hs_new[q, m, b] = hb
+                    t += hb
+                if m < 2:
+                    A = sh_As[q] * Gfac
+                    Ag = sh_Ag[q] * Ggel
+                else:
+                    A = sh_Jw[q] * Gfac
+                    Ag = sh_Jg[q] * Ggel
+                res[g, sidx] += A * t + Ag * gm
+                C[g, sidx, sidx] += A * Et[z] + Ag
+    return nbad

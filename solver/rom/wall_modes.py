@@ -1,0 +1,419 @@
+"""Pressure mode of a cell's SMP wall: a small plane-strain FE problem per section.
+
+The ROM's ``compliant`` section law (``_cell_law``) lets each gel core expand laterally
+against its wall. The wall of one layer section (a row of Lh square frame cells, or
+the ring of a single unit) is reduced to one in-plane mode per cell,
+
+    x_inplane = tau(lam) X + s U(X),
+
+where tau X is the free Poisson contraction of a uniaxially stretched wall (exact for
+the St Venant-Kirchhoff / Prony law of the FEM: 1/2 (tau^2 - 1) = -nu E_zz) and U is
+the linear plane-strain displacement of the row under unit pressure in every hole
+(the collective mode: neighbouring cores swell together). The amplitude s of a cell is
+normalised so that its hole area is A = A_h (tau^2 + 2 tau s + b2 s^2) (``b1 = 2``):
+s is the mean radial strain of the hole.
+
+On this kinematics the Green-Lagrange strain of the wall is exactly
+E = E_uni(lam) + g1 eps(U) + g2 H(U), with g1 = tau s, g2 = s^2 / 2, H = grad U^T grad U
+and no zz part in the correction, and the cross terms with the uniaxial state vanish
+for any isotropic law with a constant Poisson ratio (elastic or Prony). So the wall's
+energy splits into the uniaxial wall fibres plus, per cell, (E/2) g^T K g with
+
+    K = [[int eps:D:eps, int eps:D:H], [int eps:D:H, int H:D:H]]  (plane strain, E = 1)
+
+over the cell's own wall (its square of the row; the ring for a unit). This module
+computes (b2, K11, K12, K22) per cell, all divided by the hole area A_h, on a structured
+O-grid (rays from the gel centre to equiangular points of the outer boundary, as the
+FEM mesher) with Wilson incompatible-mode quads, and caches them per geometry.
+"""
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spl
+
+#: default divisions: rays around each cell, elements across the wall
+N_CIRC = 128
+N_RAD = 8
+
+
+def _outer_points(N, outer, D):
+    th = -0.75 * np.pi + 2.0 * np.pi * np.arange(N) / N
+    u = np.column_stack([np.cos(th), np.sin(th)])
+    if outer == "circle":
+        return 0.5 * D * u
+    return 0.5 * D * u / np.abs(u).max(axis=1, keepdims=True)
+
+
+def _row_mesh(cells, D, outer, N, n_r):
+    """Nodes (n, 2), quads (m, 4), cell id per quad, hole node loops per cell."""
+    po = _outer_points(N, outer, D)
+    xs, quads, qcell, loops = [], [], [], []
+    off = 0
+    for i, (d, ox, oy) in enumerate(cells):
+        cx = i * D
+        c = np.array([ox, oy])
+        u = po - c
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        inner = c + 0.5 * d * u
+        lev = np.linspace(0.0, 1.0, n_r + 1)
+        P = (1.0 - lev)[:, None, None] * inner[None] + lev[:, None, None] * po[None]
+        P = P.reshape(-1, 2) + np.array([cx, 0.0])
+        xs.append(P)
+        k = np.arange(N)
+        kp = (k + 1) % N
+        for r in range(n_r):
+            a = off + r * N
+            quads.append(np.column_stack([a + k, a + N + k, a + N + kp, a + kp]))
+        qcell.append(np.full(n_r * N, i))
+        loops.append(off + k)
+        off += (n_r + 1) * N
+    X = np.concatenate(xs)
+    Q = np.concatenate(quads)
+    # merge the shared x-faces of neighbouring square cells (coincident nodes)
+    key = np.round(X / (1e-7 * D)).astype(np.int64)
+    _, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    inv = inv.reshape(-1)
+    X = X[first]
+    return X, inv[Q], np.concatenate(qcell), [inv[lp] for lp in loops]
+
+
+def _orient(X, Q):
+    """Make every quad counter-clockwise."""
+    P = X[Q]
+    a = 0.5 * np.sum(P[:, :, 0] * np.roll(P[:, :, 1], -1, 1) - np.roll(P[:, :, 0], -1, 1) *
+                     P[:, :, 1], axis=1)
+    Q = Q.copy()
+    Q[a < 0] = Q[a < 0][:, ::-1]
+    return Q
+
+
+_G = 1.0 / math.sqrt(3.0)
+_GP = np.array([[-_G, -_G], [_G, -_G], [_G, _G], [-_G, _G]])
+
+
+def _q6_grads(X, Q):
+    """Per element and Gauss point: dN/dX of the 4 nodal and 2 incompatible modes
+    (Wilson-Taylor: the bubble gradients use the element-centre Jacobian), detJ."""
+    P = X[Q]                                   # (m, 4, 2)
+    xi, et = _GP[:, 0], _GP[:, 1]
+    dNr = 0.25 * np.array([[-(1 - et), (1 - et), (1 + et), -(1 + et)],
+                           [-(1 - xi), -(1 + xi), (1 + xi), (1 - xi)]])   # (2, 4n, 4gp)
+    dNr = np.transpose(dNr, (2, 0, 1))        # (gp, 2, 4)
+    J = np.einsum("gan,mnb->mgab", dNr, P)    # (m, gp, 2, 2): dX_b/dxi_a
+    detJ = J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
+    Ji = np.empty_like(J)
+    Ji[..., 0, 0] = J[..., 1, 1]
+    Ji[..., 1, 1] = J[..., 0, 0]
+    Ji[..., 0, 1] = -J[..., 0, 1]
+    Ji[..., 1, 0] = -J[..., 1, 0]
+    Ji /= detJ[..., None, None]
+    dN = np.einsum("mgab,gbn->mgan", Ji, dNr)  # (m, gp, 2, 4) dN/dX_a
+    # incompatible modes 1 - xi^2, 1 - eta^2 with the centre Jacobian
+    dNr0 = 0.25 * np.array([[-1.0, 1.0, 1.0, -1.0], [-1.0, -1.0, 1.0, 1.0]])
+    J0 = np.einsum("an,mnb->mab", dNr0, P)
+    det0 = J0[:, 0, 0] * J0[:, 1, 1] - J0[:, 0, 1] * J0[:, 1, 0]
+    J0i = np.empty_like(J0)
+    J0i[:, 0, 0] = J0[:, 1, 1]
+    J0i[:, 1, 1] = J0[:, 0, 0]
+    J0i[:, 0, 1] = -J0[:, 0, 1]
+    J0i[:, 1, 0] = -J0[:, 1, 0]
+    J0i /= det0[:, None, None]
+    dBr = np.zeros((4, 2, 2))                  # (gp, d/dxi_a, mode)
+    dBr[:, 0, 0] = -2.0 * xi
+    dBr[:, 1, 1] = -2.0 * et
+    dB = np.einsum("mab,gbk->mgak", J0i, dBr) * (det0[:, None, None, None] /
+                                                 detJ[:, :, None, None])
+    return np.concatenate([dN, dB], axis=-1), detJ   # (m, gp, 2, 6)
+
+
+def _bmat(dN):
+    """(m, gp, 3, 12) small-strain B (engineering shear), DOFs (ux, uy) per mode."""
+    m, g, _, n = dN.shape
+    B = np.zeros((m, g, 3, 2 * n))
+    B[:, :, 0, 0::2] = dN[:, :, 0]
+    B[:, :, 1, 1::2] = dN[:, :, 1]
+    B[:, :, 2, 0::2] = dN[:, :, 1]
+    B[:, :, 2, 1::2] = dN[:, :, 0]
+    return B
+
+
+def _plane_strain_D(nu):
+    lam = nu / ((1 + nu) * (1 - 2 * nu))
+    mu = 0.5 / (1 + nu)
+    return np.array([[lam + 2 * mu, lam, 0.0], [lam, lam + 2 * mu, 0.0], [0.0, 0.0, mu]])
+
+
+def _loop_normals(X, loop):
+    """Outward (into the wall) edge normals times length, edges (k, k+1) of a hole loop."""
+    a, b = X[loop], X[np.roll(loop, -1)]
+    t = b - a
+    n = np.column_stack([t[:, 1], -t[:, 0]])
+    c = X[loop].mean(0)
+    if np.sum(n * (0.5 * (a + b) - c)) < 0:
+        n = -n
+    return n
+
+
+def _area(P):
+    return 0.5 * abs(np.sum(P[:, 0] * np.roll(P[:, 1], -1) - np.roll(P[:, 0], -1) * P[:, 1]))
+
+
+def _cross_sum(P, U):
+    """d/ds area of P + s U at s = 0 (signed like the polygon's area)."""
+    Pn, Un = np.roll(P, -1, 0), np.roll(U, -1, 0)
+    sgn = np.sign(np.sum(P[:, 0] * Pn[:, 1] - Pn[:, 0] * P[:, 1]))
+    return sgn * 0.5 * np.sum(P[:, 0] * Un[:, 1] - Pn[:, 0] * U[:, 1] + U[:, 0] * Pn[:, 1]
+                              - Un[:, 0] * P[:, 1]), sgn * 0.5 * np.sum(U[:, 0] * Un[:, 1] -
+                                                                        Un[:, 0] * U[:, 1])
+
+
+def solve_row(cells, D, outer, nu, N=N_CIRC, n_r=N_RAD):
+    """Mode constants of every cell of one row section.
+
+    cells: sequence of (d_mm, offset_x_mm, offset_y_mm) per column (gel diameter and
+    centre offset from the cell centre). Returns an (Lh, 5) array per cell:
+    (A_h, b2, k11, k12, k22), the FE hole area (mm^2) and the constants divided by A_h
+    with U scaled so that b1 = 2 (see the module docstring).
+    """
+    X, Q, qcell, loops = _row_mesh(cells, D, outer, N, n_r)
+    Q = _orient(X, Q)
+    dN, detJ = _q6_grads(X, Q)
+    B = _bmat(dN)
+    Dm = _plane_strain_D(nu)
+    w = detJ                                     # unit Gauss weights
+    Ke = np.einsum("mgia,ij,mgjb,mg->mab", B, Dm, B, w)    # (m, 12, 12)
+    # static condensation of the incompatible DOFs (last 4 of the 12)
+    Kcc, Kci, Kii = Ke[:, :8, :8], Ke[:, :8, 8:], Ke[:, 8:, 8:]
+    Kii_inv = np.linalg.inv(Kii)
+    Kc = Kcc - np.einsum("mai,mij,mbj->mab", Kci, Kii_inv, Kci)
+    n = X.shape[0]
+    dof = np.stack([2 * Q, 2 * Q + 1], axis=-1).reshape(-1, 8)
+    rows = np.repeat(dof, 8, axis=1).ravel()
+    cols = np.tile(dof, (1, 8)).ravel()
+    K = sp.csr_matrix((Kc.ravel(), (rows, cols)), shape=(2 * n, 2 * n))
+    f = np.zeros(2 * n)
+    for lp in loops:
+        nl = _loop_normals(X, lp)
+        for k, (i, j) in enumerate(zip(lp, np.roll(lp, -1))):
+            f[2 * i:2 * i + 2] += 0.5 * nl[k]
+            f[2 * j:2 * j + 2] += 0.5 * nl[k]
+    # rigid modes: fix node 0 (x, y) and the y of the node farthest along x
+    far = int(np.argmax(X[:, 0] - X[0, 0]))
+    fix = np.array([0, 1, 2 * far + 1])
+    free = np.setdiff1d(np.arange(2 * n), fix)
+    u = np.zeros(2 * n)
+    u[free] = spl.spsolve(K[free][:, free].tocsc(), f[free])
+    U = u.reshape(n, 2)
+    # recover the incompatible amplitudes and the full gradient per Gauss point
+    ue = U[Q].reshape(-1, 8)
+    a_inc = -np.einsum("mij,mbj,mb->mi", Kii_inv, Kci, ue)
+    uall = np.concatenate([ue, a_inc], axis=1)              # (m, 12)
+    uxy = np.stack([uall[:, 0::2], uall[:, 1::2]], axis=1)  # (m, 2 comps, 6 modes)
+    grad = np.einsum("mkn,mgan->mgka", uxy, dN)             # (m, gp, 2, 2): dU_k/dX_a
+    eps = np.stack([grad[..., 0, 0], grad[..., 1, 1], grad[..., 0, 1] + grad[..., 1, 0]], -1)
+    Hm = np.einsum("mgki,mgkj->mgij", grad, grad)
+    H = np.stack([Hm[..., 0, 0], Hm[..., 1, 1], 2.0 * Hm[..., 0, 1]], -1)
+    out = np.zeros((len(cells), 5))
+    for i, lp in enumerate(loops):
+        P = X[lp]
+        A_h = _area(P)
+        B1, B2 = _cross_sum(P, U[lp])
+        c = 2.0 * A_h / B1                  # scale U so that b1 = 2
+        sel = qcell == i
+        wi = w[sel]
+        e1, h1 = eps[sel] * c, H[sel] * c * c
+        k11 = np.einsum("mgi,ij,mgj,mg->", e1, Dm, e1, wi)
+        k12 = np.einsum("mgi,ij,mgj,mg->", e1, Dm, h1, wi)
+        k22 = np.einsum("mgi,ij,mgj,mg->", h1, Dm, h1, wi)
+        out[i] = (A_h, B2 * c * c / A_h, k11 / A_h, k12 / A_h, k22 / A_h)
+    return out
+
+
+@functools.lru_cache(maxsize=4096)
+def _row_cached(key, D, outer, nu, N, n_r):
+    return solve_row(key, D, outer, nu, N, n_r)
+
+
+def row_constants(cells, D, outer, nu, N=N_CIRC, n_r=N_RAD):
+    """``solve_row`` cached on the geometry (rounded to 1e-9 mm)."""
+    key = tuple((round(float(d), 9), round(float(ox), 9), round(float(oy), 9))
+                for d, ox, oy in cells)
+    return _row_cached(key, float(D), str(outer), float(nu), int(N), int(n_r))
+
+
+# ------------------------------------------------------------ nonlinear wall energy
+#: hole strains of the nonlinear plane-strain solves (continuation from 0 each way) and
+#: the range of the fitted stiffening ratio (``S_LO`` .. ``S_HI``; beyond it the hoop
+#: measure phi extends linearly). Thin walls buckle under hole contraction below
+#: ~ -0.04, so the negative side stays short.
+S_FIT_POS = (0.025, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3)
+S_FIT_NEG = (-0.025,)
+S_LO, S_HI = -0.025, 0.3
+N_CIRC_NL = 96
+N_RAD_NL = 6
+
+
+def _q4_grads(X, Q):
+    P = X[Q]
+    xi, et = _GP[:, 0], _GP[:, 1]
+    dNr = 0.25 * np.array([[-(1 - et), (1 - et), (1 + et), -(1 + et)],
+                           [-(1 - xi), -(1 + xi), (1 + xi), (1 - xi)]])
+    dNr = np.transpose(dNr, (2, 0, 1))
+    J = np.einsum("gan,mnb->mgab", dNr, P)
+    det = J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
+    Ji = np.empty_like(J)
+    Ji[..., 0, 0] = J[..., 1, 1]
+    Ji[..., 1, 1] = J[..., 0, 0]
+    Ji[..., 0, 1] = -J[..., 0, 1]
+    Ji[..., 1, 0] = -J[..., 1, 0]
+    Ji /= det[..., None, None]
+    return np.einsum("mgab,gbn->mgan", Ji, dNr), det
+
+
+def _svk_plane(U, Q, dN, w, Dm, want_K):
+    """Plane-strain St Venant-Kirchhoff (E = 1): element energies, forces, tangents."""
+    ue = U[Q]
+    H = np.einsum("mnk,mgan->mgka", ue, dN)
+    F = H + np.eye(2)
+    E = 0.5 * (np.einsum("mgki,mgkj->mgij", F, F) - np.eye(2))
+    Ev = np.stack([E[..., 0, 0], E[..., 1, 1], 2.0 * E[..., 0, 1]], -1)
+    Sv = Ev @ Dm.T
+    W = 0.5 * np.einsum("mgi,mgi,mg->m", Ev, Sv, w)
+    B = np.zeros(dN.shape[:2] + (3, 4, 2))
+    for k in range(2):
+        B[..., 0, :, k] = F[..., k, 0, None] * dN[..., 0, :]
+        B[..., 1, :, k] = F[..., k, 1, None] * dN[..., 1, :]
+        B[..., 2, :, k] = F[..., k, 0, None] * dN[..., 1, :] + F[..., k, 1, None] * dN[..., 0, :]
+    B = B.reshape(dN.shape[:2] + (3, 8))
+    fe = np.einsum("mgin,mgi,mg->mn", B, Sv, w)
+    if not want_K:
+        return W, fe, None
+    S = np.empty(E.shape)
+    S[..., 0, 0] = Sv[..., 0]
+    S[..., 1, 1] = Sv[..., 1]
+    S[..., 0, 1] = S[..., 1, 0] = Sv[..., 2]
+    Ke = np.einsum("mgia,ij,mgjb,mg->mab", B, Dm, B, w)
+    G = np.einsum("mgan,mgab,mgbp,mg->mnp", dN, S, dN, w)
+    Ke[:, 0::2, 0::2] += G
+    Ke[:, 1::2, 1::2] += G
+    return W, fe, Ke
+
+
+def _area_ops(X, loop, n):
+    """Signed area of a hole loop as 1/2 x^T HA x (HA constant, sparse) and its sign."""
+    m = len(loop)
+    ip = np.roll(loop, -1)
+    im = np.roll(loop, 1)
+    rows = np.concatenate([2 * loop, 2 * loop, 2 * loop + 1, 2 * loop + 1])
+    cols = np.concatenate([2 * ip + 1, 2 * im + 1, 2 * im, 2 * ip])
+    vals = np.concatenate([np.full(m, 0.5), np.full(m, -0.5), np.full(m, 0.5),
+                           np.full(m, -0.5)])
+    HA = sp.csr_matrix((vals, (rows, cols)), shape=(2 * n, 2 * n))
+    x = X.reshape(-1)
+    sgn = np.sign(0.5 * x @ (HA @ x))
+    return sgn * HA
+
+
+def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL):
+    """Plane-strain SVK (E = 1) wall energy of each cell per unit hole area when every
+    hole of the row has the area A_h (1 + s)^2, for s in ``s_values`` (continuation
+    in the given order from s = 0). Returns (len(s_values), Lh); NaN rows from the first
+    strain at which Newton lost the path (buckling of a thin wall)."""
+    X, Q, qcell, loops = _row_mesh(cells, D, outer, N, n_r)
+    Q = _orient(X, Q)
+    dN, w = _q4_grads(X, Q)
+    Dm = _plane_strain_D(nu)
+    n = X.shape[0]
+    HA = [_area_ops(X, lp, n) for lp in loops]
+    x0 = X.reshape(-1)
+    A0 = np.array([0.5 * x0 @ (H @ x0) for H in HA])
+    dof = np.stack([2 * Q, 2 * Q + 1], -1).reshape(-1, 8)
+    rows = np.repeat(dof, 8, axis=1).ravel()
+    cols = np.tile(dof, (1, 8)).ravel()
+    far = int(np.argmax(X[:, 0] - X[0, 0]))
+    free = np.setdiff1d(np.arange(2 * n), np.array([0, 1, 2 * far + 1]))
+    nh = len(loops)
+    U = np.zeros(2 * n)
+    p = np.zeros(nh)
+    out = np.zeros((len(s_values), nh))
+    for k, s_t in enumerate(s_values):
+        At = A0 * (1.0 + s_t) ** 2
+        for it in range(60):
+            W, fe, Ke = _svk_plane(U.reshape(n, 2), Q, dN, w, Dm, True)
+            f = np.bincount(dof.ravel(), weights=fe.ravel(), minlength=2 * n)
+            K = sp.csr_matrix((Ke.ravel(), (rows, cols)), shape=(2 * n, 2 * n))
+            x = x0 + U
+            G = np.stack([H @ x for H in HA])                 # area gradients
+            cons = np.array([0.5 * x @ (H @ x) for H in HA]) - At
+            for h in range(nh):
+                K = K - p[h] * HA[h]
+            r = f - G.T @ p
+            Kf = K[free][:, free]
+            Gf = sp.csr_matrix(G[:, free])
+            M = sp.bmat([[Kf, -Gf.T], [-Gf, None]]).tocsc()
+            sol = spl.spsolve(M, np.concatenate([-r[free], cons]))
+            du = np.zeros(2 * n)
+            du[free] = sol[:free.size]
+            step = np.abs(du).max()
+            lim = 0.05 * D
+            a = 1.0 if step <= lim else lim / step
+            U += a * du
+            p += a * sol[free.size:]
+            if step < 1e-11 * D:
+                break
+        else:
+            out[k:] = np.nan          # lost the path (e.g. a thin wall buckling): stop here
+            break
+        W, _, _ = _svk_plane(U.reshape(n, 2), Q, dN, w, Dm, False)
+        out[k] = [W[qcell == i].sum() / A0[i] for i in range(nh)]
+    return out
+
+
+def solve_row_nonlinear(cells, D, outer, nu):
+    """Hoop constants (A_h, k11, c1, c2, c3) per cell of one row section.
+
+    The wall correction energy per unit hole area at axial stretch lam is exactly
+    tau^4 W_ps(s / tau) (plane-strain SVK energy of the wall at hole strain
+    sigma = s / tau, A = A_h (tau + s)^2; see ``_cell_law``). We write
+    W_ps(sigma) = 1/2 k11 phi(sigma)^2 with the hoop measure
+    phi = sigma sqrt(r(sigma)), r = W_ps / (1/2 k11 sigma^2) = 1 + c1 sigma + c2 sigma^2
+    + c3 sigma^3 the nonlinear stiffening ratio. k11 comes from the linear
+    incompatible-mode solve (``solve_row``, converged mesh), r from Q4 solves of the same
+    row at sigma in [S_LO, S_HI] with all holes of the row expanding together,
+    normalised by the same mesh's own small-strain energy (sigma = +-1e-3) so that its
+    discretisation stiffness cancels (r changes < 0.5 % from 96 x 6 to 256 x 16
+    divisions); (c1, c2, c3) the least-squares cubic (residual ~3e-3).
+    """
+    lin = solve_row(cells, D, outer, nu)
+    s0 = 1e-3
+    Wn = nonlinear_energy(cells, D, outer, nu, (-s0,) + S_FIT_NEG)
+    Wp = nonlinear_energy(cells, D, outer, nu, (s0,) + S_FIT_POS)
+    s_all = np.array(S_FIT_NEG + S_FIT_POS)
+    Wall = np.concatenate([Wn[1:], Wp[1:]])
+    out = np.zeros((len(cells), 5))
+    for i in range(len(cells)):
+        c0 = 0.5 * (Wn[0, i] + Wp[0, i]) / s0 ** 2      # 1/2 k11 of the Q4 mesh
+        r = Wall[:, i] / (c0 * s_all ** 2) - 1.0
+        ok = np.isfinite(r)
+        if ok.sum() < 5 or not np.isfinite(c0):
+            raise RuntimeError(f"wall_modes: nonlinear wall solve of row {cells} failed")
+        V = np.stack([s_all, s_all ** 2, s_all ** 3], 1)
+        c, *_ = np.linalg.lstsq(V[ok], r[ok], rcond=None)
+        out[i] = (lin[i, 0], lin[i, 2], c[0], c[1], c[2])
+    return out
+
+
+@functools.lru_cache(maxsize=1024)
+def _row_nl_cached(key, D, outer, nu):
+    return solve_row_nonlinear(key, D, outer, nu)
+
+
+def row_constants_nonlinear(cells, D, outer, nu):
+    """``solve_row_nonlinear`` cached on the geometry (rounded to 1e-9 mm)."""
+    key = tuple((round(float(d), 9), round(float(ox), 9), round(float(oy), 9))
+                for d, ox, oy in cells)
+    return _row_nl_cached(key, float(D), str(outer), float(nu))
