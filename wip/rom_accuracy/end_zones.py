@@ -1,0 +1,267 @@
+"""End zones of a ROM block: the free top and the clamped base (post-processing).
+
+Plane sections hold away from the ends. The full model (``solver.fem``) shows two end
+effects that a plane-section rod cannot have, and its tip is the reference-area
+centroid and least-squares plane of the whole top face (gel and wall):
+
+* free top: the gel core pushes its wall up through the interface shear only; at the
+  free face both are traction free, so near the top the self-equilibrated pair
+  (gel compressed by N*, wall pulled by N*) decays and the gel top rises above the rod
+  section while the wall top stays below it (pH 8: gel +1.5 mm, wall -1 mm on a 16 mm
+  core). After locking and unloading at pH 2 the gel pulls back into the locked wall
+  and its top sinks: most of the FEM's "unloading" is this.
+* clamped base: the clamp holds the gel laterally at z = 0, so near the base the core
+  pushes axially like the laterally confined law: a small extra elongation per column
+  (and a base rotation when the columns differ).
+
+Model (one per column i of the top / base element, linear shear lag with the cell law's
+own tangents, updated after every committed step; the wall parts go through the SMP's
+Prony law, so a glassy wall locks what it holds and a rubbery one relaxes):
+  top:  gel and wall as two axial bars EA_g, EA_w tied by an interface shear stiffness
+        k_s = BETA_TOP G_eff (G_eff = G / J^(1/3), the swollen gel's shear modulus) per
+        unit length; over a column of length L clamped at the base the gel top moves by
+        delta_g = N* f / EA_g and the wall top by delta_w = -N* f / EA_w relative to the
+        rod, f = l tanh(L / l), l = (k_s (1/EA_g + 1/EA_w))^(-1/2) (EA_w with the SMP's
+        effective modulus E_eff(T)). The gel part is integrated with its tangent
+        (d delta_g = dN* f / EA_g), the wall part as a Prony "fibre" loaded by the
+        stress -N* f / A_w.
+  base: extra elongation u_b of a Prony fibre (plus the gel's tangent) loaded by
+        BETA_BASE R (N_g - N_conf) / A, N_conf the gel force of the laterally held core
+        (the ``confined`` law at the same fibre stretch), A the cell area.
+The top face offsets (gel region delta_g, wall region delta_w of every column) shift the
+tip centroid and tilt the face normal by their least-squares slope (second moment of
+the whole section); the base offsets translate and rotate the rod rigidly.
+
+BETA_TOP and BETA_BASE are the two constants of this model: derived from the FEM's
+single columns (Lh = 1, Lv = 2, 4, 8, 16 mm cores, after Table 1 only) and checked on the
+rest of the family and on the unloaded states (``experiments/rom_vs_fem.py``). The
+classical parabolic shear-lag profile would give k_s = 8 pi G (assumes l >> R; here
+l ~ R).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..materials import _smp_kernels as _smpk
+from .gel_tables import confined_stress
+
+BETA_TOP = 8.4
+BETA_BASE = 0.35
+
+
+class EndZones:
+    """End-zone state of copy 0 of a ``RomModel`` (compliant law, rod 0, no fingers)."""
+
+    def __init__(self, model, beta_top: float | None = None, beta_base: float | None = None):
+        if model.section_law != "compliant":
+            raise ValueError("end zones need section_law='compliant'")
+        if model.scene.fingers:
+            raise ValueError("end zones: gripper fingers are not supported")
+        self.m = model
+        sc, s = model.scene, model.sec
+        self.beta_top = float(BETA_TOP if beta_top is None else beta_top)
+        self.beta_base = float(BETA_BASE if beta_base is None else beta_base)
+        self.L = sc.length_mm
+        self.planar = model.kernel == "planar"
+        self.g_top, self.g_base = s.n_el - 1, 0
+        Lh = sc.Lh
+        D = sc.D_mm
+        circle = sc.outer == "circle"
+        self.cols = []
+        for g in (self.g_top, self.g_base):
+            pts = np.arange(s.pt_off[g], s.pt_off[g + 1])
+            col = np.array([sc.cells[c].column for c in s.pt_cell[pts]])
+            gel = pts[s.pt_wg[pts] > 0]
+            wall = pts[s.pt_ws[pts] != 0]
+            per = []
+            for i in range(Lh):
+                gi = gel[col[s.pt_wg[pts] > 0] == i]
+                Ag = s.pt_wg[gi].sum()
+                xg = (s.pt_wg[gi] * s.pt_x[gi]).sum() / Ag
+                yg = (s.pt_wg[gi] * s.pt_y[gi]).sum() / Ag
+                cx = i * D - 0.5 * (Lh - 1) * D
+                Ac = math.pi * D * D / 4 if circle else D * D
+                Aw = Ac - Ag
+                per.append(dict(gel=gi, Ag=Ag, xg=xg, yg=yg, Aw=Aw, xw=(Ac * cx - Ag * xg) / Aw,
+                                yw=-Ag * yg / Aw, R=math.sqrt(Ag / math.pi), cx=cx))
+            self.cols.append(dict(per=per, wall=wall))
+        if circle:
+            self.Iu = self.Iv = math.pi * D ** 4 / 64
+        else:
+            self.Iu = Lh * D ** 4 / 12 + D * D * sum(
+                (i * D - 0.5 * (Lh - 1) * D) ** 2 for i in range(Lh))
+            self.Iv = Lh * D ** 4 / 12
+        self.A = sum(c["Ag"] + c["Aw"] for c in self.cols[0]["per"])
+        self.dg = np.zeros(Lh)        # top: gel / wall offsets along the tip tangent
+        self.dw = np.zeros(Lh)
+        self.ub = np.zeros(Lh)        # base: extra elongation per column
+        nb = len(model.smp.prony_E_MPa)
+        self.hw = np.zeros((Lh, nb))  # Prony state of the top wall offsets
+        self.hb = np.zeros((Lh, nb))  # and of the base offsets
+        p = model.smp
+        self._smp = p
+        self.Nstar = None
+        self.Nbase = None
+
+    # ----------------------------------------------------------------- state
+    def _prony(self, dt, T):
+        """Per zone: decay (nz, nb), gE (nz, nb) of the step and the effective modulus
+        E_eff(T) of the preset (its t_obs reading), MPa."""
+        p = self._smp
+        nz, nb = len(T), len(p.prony_E_MPa)
+        decay, gE = np.empty((nz, nb)), np.empty((nz, nb))
+        for z, Tz in enumerate(T):
+            dxi = dt * 10.0 ** (-_smpk.log10_shift(float(Tz), p.Tg_K, p.C1, p.C2_K))
+            for b, (Eb, tb) in enumerate(zip(p.prony_E_MPa, p.prony_tau_s)):
+                x = dxi / tb
+                decay[z, b] = math.exp(-x)
+                gE[z, b] = Eb * (1.0 if x < 1e-12 else -math.expm1(-x) / x)
+        Eeff = self.m.smp_modulus_MPa()[0]
+        return decay, gE, Eeff
+
+    def _element(self, k, Eeff):
+        """Per column of element k (0 top, 1 base): gel force, gel and wall tangents, G_eff,
+        and the laterally held core's force."""
+        m, s = self.m, self.m.sec
+        cq = m._cq[0]
+        E = self._smp.E_inf_MPa
+        w = self.cols[k]["wall"]
+        lam_w = 1.0 + m._e[0, w]
+        S = E * (lam_w - 1 + 0.5 * (lam_w - 1) ** 2) + m._h[0, w].sum(axis=-1)
+        z = s.cell_zone[s.pt_cell[w]]
+        kw = (np.abs(s.pt_ws[w]) * (lam_w ** 2 * Eeff[z] + S)).sum() / np.abs(s.pt_ws[w]).sum()
+        gp = m.gp
+        lam03 = gp[0] ** 3
+        nu = self._smp.nu
+        pH = m.gel_effective_pH()[0]
+        out = []
+        for c in self.cols[k]["per"]:
+            gi = c["gel"]
+            wg = s.pt_wg[gi]
+            Ng = (wg * cq[gi, 4]).sum()
+            EAg = (wg * cq[gi, 5]).sum()
+            lam = cq[gi, 2]
+            tau = np.sqrt(np.maximum(1.0 - nu * (lam ** 2 - 1.0), 1e-6))
+            J = lam03 * (tau + cq[gi, 1]) ** 2 * lam
+            Geff = gp[1] / np.mean(J) ** (1.0 / 3.0)
+            sc_, _, _ = confined_stress(lam, pH[s.pt_cell[gi]], m.scene.gel, m.scene.ref_pH)
+            Nconf = (wg * sc_).sum()
+            out.append((Ng, EAg, kw * c["Aw"], Geff, Nconf, int(s.cell_zone[s.pt_cell[gi[0]]])))
+        return out
+
+    def update(self, dt, T_zone):
+        """After a committed step of dt seconds at zone temperatures T_zone."""
+        decay, gE, Eeff = self._prony(dt, np.asarray(T_zone, dtype=float))
+        Einf = self._smp.E_inf_MPa
+        top = self._element(0, Eeff)
+        base = self._element(1, Eeff)
+        Nstar = np.array([-t[0] for t in top])
+        Nb = np.array([b[0] - b[4] for b in base])
+        if self.Nstar is None:
+            self.Nstar = np.zeros_like(Nstar)
+            self.Nbase = np.zeros_like(Nb)
+        dN = Nstar - self.Nstar
+        for i, (Ng, EAg, EAw, Geff, _, z) in enumerate(top):
+            if not (EAg > 0 and EAw > 0):
+                continue
+            ks = self.beta_top * Geff
+            ell = 1.0 / math.sqrt(ks * (1.0 / EAg + 1.0 / EAw))
+            f = ell * math.tanh(self.L / ell)
+            # gel (elastic, nonlinear): incremental with its tangent
+            self.dg[i] += dN[i] * f / EAg
+            # wall (viscoelastic): the end-zone "stress" -N* f / A_w through the Prony law
+            sig = -Nstar[i] * f / self.cols[0]["per"][i]["Aw"]
+            self.dw[i], self.hw[i] = self._prony_strain(sig, self.dw[i], self.hw[i],
+                                                        decay[z], gE[z], Einf)
+        for i, (Ng, EAg, EAw, Geff, _, z) in enumerate(base):
+            R = self.cols[1]["per"][i]["R"]
+            A = self.cols[1]["per"][i]["Ag"] + self.cols[1]["per"][i]["Aw"]
+            # base: the extra push of the laterally held core on the whole column
+            sig = self.beta_base * R * Nb[i] / A
+            self.ub[i], self.hb[i] = self._prony_strain(sig, self.ub[i], self.hb[i],
+                                                        decay[z], gE[z], Einf,
+                                                        extra=EAg / A)
+        self.Nstar, self.Nbase = Nstar, Nb
+
+    @staticmethod
+    def _prony_strain(sig, x_old, h_old, decay, gE, Einf, extra=0.0):
+        """x with sig = (E_inf + extra) x + sum_b h_b, h_b = decay h_b,old + gE (x - x_old)."""
+        Et = Einf + extra + gE.sum()
+        x = (sig - (decay * h_old).sum() + gE.sum() * x_old) / Et
+        return x, decay * h_old + gE * (x - x_old)
+
+    # ----------------------------------------------------------------- output
+    def corrections(self):
+        """(tip offset along the tangent, face slopes (u, v), base translation, base
+        rotation (about the section axes u, v)) in the rod frame."""
+        per = self.cols[0]["per"]
+        dwm = sum(c["Ag"] * self.dg[i] + c["Aw"] * self.dw[i] for i, c in enumerate(per)) / self.A
+        su = sum(c["Ag"] * c["xg"] * self.dg[i] + c["Aw"] * c["xw"] * self.dw[i]
+                 for i, c in enumerate(per)) / self.Iu
+        sv = sum(c["Ag"] * c["yg"] * self.dg[i] + c["Aw"] * c["yw"] * self.dw[i]
+                 for i, c in enumerate(per)) / self.Iv
+        pb = self.cols[1]["per"]
+        wts = np.array([c["Ag"] + c["Aw"] for c in pb])
+        ub = float((wts * self.ub).sum() / wts.sum())
+        xs = np.array([c["cx"] for c in pb])
+        rb = float((wts * xs * self.ub).sum() / (wts * xs * xs).sum()) if len(pb) > 1 else 0.0
+        return dwm, su, sv, ub, rb
+
+    def _base_motion(self):
+        _, _, _, ub, rb = self.corrections()
+        rot = np.zeros(3)
+        if self.planar:
+            if self.m.iu == 0:
+                rot[1] = -rb
+        else:
+            rot[1] = -rb
+        return ub, rot
+
+    def centerline(self, cl):
+        """Scene-frame points (k, 3) of rod 0 moved by the base translation / rotation."""
+        ub, rot = self._base_motion()
+        Rr, o, a = self.m.sec.rod_rot[0], self.m.sec.rod_origin[0], self.m.sec.axis_offset
+        loc = (np.asarray(cl) - o) @ Rr - a
+        loc = loc + np.cross(rot, loc) + np.array([0.0, 0.0, ub])
+        return (loc + a) @ Rr.T + o
+
+    def tip(self):
+        """Corrected (tip position (3,), tip tangent (3,), bending angle deg), scene frame."""
+        m = self.m
+        dwm, su, sv, ub, rb = self.corrections()
+        P, t = m._local_nodes()
+        r = P[0, 0, -1].copy()
+        t = t[0, 0, -1].copy()
+        if self.planar:
+            iu = m.iu
+            th = math.atan2(t[iu], t[2])
+            du = np.zeros(3)
+            du[iu], du[2] = math.cos(th), -math.sin(th)
+            dv = np.zeros(3)
+            dv[1 - iu] = 1.0
+            # slope along the in-plane axis u; the section x axis is u for 'xz', y for 'yz'
+            s_u = su if iu == 0 else sv
+            n = t - s_u * du
+            rot = np.zeros(3)
+            if iu == 0:
+                rot[1] = -rb          # base: +x columns longer -> tangent toward -x
+        else:
+            q = m._q[0, 0, -1]
+            w, x, y, z = q
+            R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                          [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                          [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+            n = t - su * R[:, 0] - sv * R[:, 1]
+            rot = np.array([0.0, -rb, 0.0])
+        n /= np.linalg.norm(n)
+        # rigid base motion: translation along z, small rotation about the base point
+        r = r + np.cross(rot, r) + np.array([0.0, 0.0, ub])
+        n = n + np.cross(rot, n)
+        n /= np.linalg.norm(n)
+        r = r + dwm * n
+        ang = math.degrees(math.acos(max(-1.0, min(1.0, n[2]))))
+        Rr = m.sec.rod_rot[0]
+        pos = Rr @ (r + m.sec.axis_offset) + m.sec.rod_origin[0]
+        return pos, Rr @ n, ang

@@ -1,0 +1,220 @@
+"""ROM against the converged full model (tests/data/fem_reference.json).
+
+The reference holds FEM numbers (finest affordable mesh, see the file's command, date
+and per-case mesh sizes; written by ``python -m experiments.rom_vs_fem
+--write-reference``) for a family of small bending and curling blocks after the
+paper's Table 1 and after ``scenes.lock_and_unload``, the bending stiffness ratio
+glassy / rubbery and the long-column (periodic) strain. The ROM (``simulate_rom``
+with its defaults: compliant section law, end zones) runs the same protocol read as
+the FEM reads it (ramps, ``ramp=True``).
+
+Targets: bending angle within 3 % (relative), tip position within 3 % of the FEM's tip
+displacement, stiffness ratio within 5 %. A target the ROM does not reach yet is an
+``xfail(strict=True)`` with the measured error in its reason: it fails loudly once
+fixed (then move it out of KNOWN_MISSES).
+"""
+from __future__ import annotations
+
+import functools
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from solver import scenes
+from solver.materials import fig3a_validation
+from solver.scenes import Protocol, Step
+
+REF_PATH = Path(__file__).resolve().parents[2] / "data" / "fem_reference.json"
+REF = json.loads(REF_PATH.read_text()) if REF_PATH.exists() else None
+GEL = fig3a_validation(0.10)
+ANGLE_TOL, TIP_TOL, STIFF_TOL = 0.03, 0.03, 0.05
+ROM_SUBSTEPS = 24
+
+#: (case, protocol, quantity) -> measured relative error of the ROM (at the time of
+#: writing; see experiments/rom_vs_fem.py for the table and what would close the gap)
+KNOWN_MISSES: dict[tuple[str, str, str], float] = {}
+
+needs_ref = pytest.mark.skipif(REF is None, reason=f"{REF_PATH} missing: run "
+                               "python -m experiments.rom_vs_fem --write-reference")
+
+
+def make_scene(spec):
+    if spec["kind"] == "bending":
+        return scenes.bending_block(spec["Lh"], spec["Lv"], spec["xi_t"], gel=GEL,
+                                    smp=REF["smp"])
+    return scenes.curling_block(spec["Lv"], spec["xi_d"], Lh=spec["Lh"],
+                                xi_t_mm=spec["xi_t"], gel=GEL, smp=REF["smp"])
+
+
+@functools.lru_cache(maxsize=None)
+def rom_history(case):
+    from solver.rom import simulate_rom
+    sc = make_scene(REF["cases"][case]["spec"])
+    r = simulate_rom(sc, scenes.lock_and_unload(), ramp=True, time_substeps=ROM_SUBSTEPS)
+    assert r.converged, r.message
+    return sc, r.history
+
+
+def _params():
+    out = []
+    if REF is None:
+        return out
+    for case, e in REF["cases"].items():
+        for proto in ("table1", "unload"):
+            for qty in ("angle", "tip"):
+                if qty == "angle" and abs(e[proto]["angle_deg"]) < 1e-3:
+                    continue                  # symmetric column: no bending to compare
+                key = (case, proto, qty)
+                marks = []
+                if key in KNOWN_MISSES:
+                    marks = [pytest.mark.xfail(strict=True, reason=(
+                        f"ROM {qty} error {100 * KNOWN_MISSES[key]:.1f} % > "
+                        f"{100 * (ANGLE_TOL if qty == 'angle' else TIP_TOL):.0f} % "
+                        f"(measured; see experiments/rom_vs_fem.py)"))]
+                out.append(pytest.param(case, proto, qty, marks=marks,
+                                        id=f"{case}-{proto}-{qty}"))
+    return out
+
+
+@needs_ref
+@pytest.mark.parametrize("case,proto,qty", _params())
+def test_rom_matches_fem(case, proto, qty):
+    sc, h = rom_history(case)
+    i = 6 if proto == "table1" else 7
+    fem = REF["cases"][case][proto]
+    if qty == "angle":
+        a_r, a_f = float(h["bending_angle_deg"][i]), fem["angle_deg"]
+        err = abs(a_r - a_f) / abs(a_f)
+        assert err < ANGLE_TOL, f"angle ROM {a_r:.4f} FEM {a_f:.4f} deg: {100 * err:.2f} %"
+    else:
+        t_r, t_f = np.asarray(h["tip_position_mm"][i]), np.asarray(fem["tip_mm"])
+        X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
+        err = np.linalg.norm(t_r - t_f) / np.linalg.norm(t_f - X)
+        assert err < TIP_TOL, f"tip ROM {t_r} FEM {t_f}: {100 * err:.2f} % of the displacement"
+
+
+def _stiffness(T_K, st):
+    from solver.rom import simulate_rom
+    sc = make_scene(st["spec"])
+    f = (st["force_N"], 0.0, 0.0)
+    r = simulate_rom(sc, Protocol((Step(pH=2.0, T_K=T_K, duration_s=3600.0, tip_force_N=f),)),
+                     ramp=True, time_substeps=ROM_SUBSTEPS)
+    return st["force_N"] * sc.length_mm / math.radians(r.bending_angle_deg)
+
+
+def _stiff_params():
+    key = ("stiffness", "ratio", "ratio")
+    marks = []
+    if REF is None or not REF.get("stiffness"):
+        marks = [pytest.mark.skip(reason="no stiffness reference")]
+    elif key in KNOWN_MISSES:
+        marks = [pytest.mark.xfail(strict=True, reason=(
+            f"ROM stiffness ratio error {100 * KNOWN_MISSES[key]:.1f} % > 5 % (measured)"))]
+    return [pytest.param("ratio", marks=marks, id="glassy_over_rubbery")]
+
+
+@needs_ref
+@pytest.mark.parametrize("what", _stiff_params())
+def test_bending_stiffness_ratio_glassy_over_rubbery(what):
+    """S = F L / theta (Eq. 20, beta = 90 deg) at pH 2, 295 K over 360 K."""
+    st = REF["stiffness"]
+    ratio = _stiffness(295.0, st) / _stiffness(360.0, st)
+    err = abs(ratio - st["ratio"]) / st["ratio"]
+    assert err < STIFF_TOL, (f"S_glassy / S_rubbery ROM {ratio:.2f} FEM {st['ratio']:.2f}: "
+                             f"{100 * err:.2f} %")
+
+
+@needs_ref
+def test_long_column_strain_matches_periodic_fem():
+    """Section law alone (no end effects): the ROM's homogeneous column against the FEM's
+    periodic cell (generalized plane strain), relaxed at pH 8 and 360 K."""
+    per = REF.get("periodic_column")
+    if not per:
+        pytest.skip("no periodic reference")
+    from solver.rom import RomModel
+    fine = min(per, key=lambda r: r["mesh_size_mm"])
+    sc = scenes.bending_block(1, 4, 0.0, d0_mm=fine["d_mm"], gel=GEL, smp=REF["smp"])
+    m = RomModel(sc, equilibrium=True, section_law="compliant")
+    for p in np.linspace(sc.ref_pH, fine["pH"], 7)[1:]:
+        assert m.step(float(p), fine["T_K"], 3600.0).ok
+    assert m.step(fine["pH"], fine["T_K"], 1e6).ok
+    strain = m.tip_position_mm()[0, 0, 2] / sc.length_mm - 1.0
+    spread = max(r["strain"] for r in per) - min(r["strain"] for r in per)
+    assert abs(strain - fine["strain"]) < 0.01 * fine["strain"] + spread, (strain, per)
+
+
+# --------------------------------------------- consistency of the compliant law itself
+
+
+def test_cell_point_tangent_is_derivative_and_table_matches_exact():
+    from solver.materials.gel_params import MOLAR_TO_X
+    from solver.rom._cell_law import gel_cell_point
+    from solver.rom._gel_fiber import ph_weights
+    from solver.rom.gel_tables import gel_tables, pi_tables
+    from solver.rom.wall_modes import row_constants_nonlinear
+    gp = gel_tables(GEL, 2.0)[0]
+    PI, PIv = pi_tables(GEL, 2.0)
+    c = row_constants_nonlinear([(16.0, 0.0, 0.0)], 20.0, "square", 0.35)[0]
+    for pH, lam, Et, C0 in ((8.0, 1.11, 10.0, 0.0), (5.3, 1.04, 400.0, 1.5), (3.0, 0.99, 1500.0, -2.0)):
+        w = np.zeros(4)
+        i0 = ph_weights(pH, gp[8], gp[9], PI.shape[0], w)
+        xH = MOLAR_TO_X * 10 ** -pH
+
+        def f(l, table=True):
+            return gel_cell_point(l, 0.1, c[1], c[2], c[3], c[4], Et, C0, gp, i0, w[0], w[1],
+                                  w[2], w[3], PI, PIv, table, xH, 0.35)
+        ok, s, gam, P, k, _ = f(lam)
+        assert ok
+        h = 1e-6
+        fd = (f(lam + h)[3] - f(lam - h)[3]) / (2 * h)
+        assert k == pytest.approx(fd, rel=1e-5, abs=1e-6)
+        assert f(lam, False)[3] == pytest.approx(P, rel=1e-8, abs=1e-9)
+
+
+def test_ring_wall_mode_is_the_lame_cylinder():
+    """Linear hoop stiffness of a ring: k11 = 4 / kappa, kappa the plane-strain hole
+    compliance 2 (1 + nu) ((1 - 2 nu) a^2 + b^2) / (b^2 - a^2) of a thick cylinder."""
+    from solver.rom.wall_modes import solve_row
+    a, b, nu = 8.0, 10.0, 0.35
+    k11 = solve_row([(2 * a, 0.0, 0.0)], 2 * b, "circle", nu)[0, 2]
+    kappa = 2 * (1 + nu) * ((1 - 2 * nu) * a * a + b * b) / (b * b - a * a)
+    assert k11 == pytest.approx(4.0 / kappa, rel=2e-3)
+
+
+def test_compliant_planar_and_3d_kernels_agree():
+    """Both kernels with the compliant law. The St Venant-Kirchhoff wall stress is cubic
+    in the fibre strain; the compact wall rules (moment-matched to degree 2) integrate
+    its moment differently in 2D and 3D at degree 4: ~1e-6 relative here."""
+    from solver.rom import RomModel
+    sc = scenes.ring(8, 1.0, gel=GEL)
+    out = []
+    for kernel in ("planar", "3d"):
+        m = RomModel(sc, kernel=kernel, equilibrium=True, newton_tol=1e-13,
+                     section_law="compliant")
+        for pH, T in ((5.0, 360.0), (8.0, 360.0), (8.0, 295.0), (3.0, 295.0)):
+            assert m.step(pH, T, 600.0).ok
+        out.append(m.centerline_mm()[0])
+    assert np.abs(out[0]).max() > 10
+    np.testing.assert_allclose(out[0], out[1], atol=1e-5)
+
+
+def test_compliant_parallel_equals_serial():
+    import numba
+    from solver.rom import RomModel
+    s = scenes.bending_block(2, 4, 0.5, gel=GEL, smp="liu", zones="segment", n_segments=2)
+    B = 20
+    rng = np.random.default_rng(1)
+    pH = rng.uniform(2, 8, (4, B, s.n_zones))
+    T = rng.uniform(295, 360, (4, B, s.n_zones))
+    out = []
+    for par in (False, True):
+        m = RomModel(s, batch_size=B, elements_per_unit=1, T0_K=360.0, parallel=par,
+                     section_law="compliant")
+        assert (m._n_chunks() > 1) == (par and numba.get_num_threads() > 1)
+        for k in range(4):
+            assert m.step(pH[k], T[k], 3600.0).ok
+        out.append(m.node_positions_mm())
+    np.testing.assert_array_equal(out[0], out[1])
