@@ -32,6 +32,26 @@ Columns
 A watchdog kills a child whose RSS passes --mem-limit-gib (default 20) and the sweep
 stops there; sizes whose predicted memory (power-law fit of the measured ones)
 exceeds the limit are skipped.
+
+Measured (this machine, 2 shared cores, one Table-1 step = pH 2 -> 3 at 360 K, 2 Newton
+iterations each; experiments/results/bench_fem.json; PARDISO symmetric indefinite):
+
+          case     dofs   elems setup_s  anal_s  its  asm/it  fac/it  sol/it  step_s rss_GiB pard_GiB  nnzL_M
+      3x2 s2.5     9288    2520    1.35    0.25    2   0.066   0.088   0.030    0.44    0.26     0.04     3.0
+       3x20 s5    19803    5760    1.72    0.59    2   0.157   0.282   0.048    1.18    0.36     0.09     7.8
+       3x20 s4    39528   11700    2.18    1.23    2   0.410   0.743   0.117    2.99    0.55     0.21    18.9
+       3x20 s3    67311   20160    2.20    2.25    2   0.698   1.584   0.207    5.79    0.87     0.41    39.4
+     3x20 s2.2   155439   48000    3.92    9.03    2   1.259   7.280   0.626   19.73    2.09     1.25   133.0
+       3x20 s2   215736   67500    4.99   24.29    2   2.270  12.307   0.657   33.10    3.02     1.91   207.2
+     3x20 s1.6   395928  124740   15.10   43.91    2   3.419  33.361   0.955   79.51    6.18     4.29   484.9
+     3x20 s1.5   447111  141120   15.93   42.70    2   3.688  38.146   1.291   90.50    7.17     5.06   576.9
+     3x20 s1.4   580083  184320   18.74  173.77    2   4.584 109.401   3.052  239.34    9.76     7.18   830.1
+     3x20 s1.2   806355  257040   12.21  230.46    2   5.362 188.379   4.559  402.82   14.62    11.10  1304.5
+
+The factorisation dominates from ~50k DOFs on (81 % of an iteration at 216k, 95 % at
+806k) and grows ~ DOFs^1.6-2; assembly grows linearly (7-10 us per DOF). 3x20 s1.0
+(1.43M DOFs) would need ~27 GiB (extrapolated) and is not run. A whole Table 1 takes
+~19 Newton iterations on the 3x20 block (measured at s = 4 mm, no cuts).
 """
 from __future__ import annotations
 

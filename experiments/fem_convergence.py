@@ -3,6 +3,13 @@
     python -m experiments.fem_convergence                        # levels 0-3
     python -m experiments.fem_convergence --levels 0 1 2 3 --out experiments/results/fem_convergence.json
     python -m experiments.fem_convergence --scene paper          # the paper presets
+    python -m experiments.fem_convergence --max-ph 7              # Table 1 stopped at pH 7
+
+Measured (experiments/results/fem_convergence*.json): the soft scene through the full
+Table 1 converges at levels 0-2 but not at level 3 (133k DOFs): in the pH 7 -> 8 step
+Newton cuts down to 1/64 increments near pH 7.9 with "invalid points" (SMP wall
+elements inverting: the law is St Venant-Kirchhoff-like, PK2 linear in Green-Lagrange
+strain, and loses stability in strong compression near the gel/wall corners).
 
 Scene (default "soft", the one of tests/solver/fem/test_blocks.py): bending_block(Lh=2,
 Lv=2, xi_t=3 mm, d0=13 mm) with the Fig. 3a validation gel (Nv = 0.15) in the "liu"
@@ -30,7 +37,7 @@ import os
 import time
 
 from solver.materials import fig3a_validation
-from solver.scenes import bending_block, table1
+from solver.scenes import Protocol, Step, bending_block, table1
 from solver.simulate import simulate
 
 SCENES = {
@@ -61,12 +68,22 @@ def richardson(a):
     return p, a_inf, abs(a_inf - a[2]), 1.25 * abs(d2) / (2.0 ** p - 1.0)
 
 
-def run(scene_name: str, levels, verbose=False):
+def protocol(max_pH: float = 8.0) -> Protocol:
+    """Table 1, or its steps up to pH max_pH followed by the cooling step at that pH."""
+    if max_pH >= 8.0:
+        return table1()
+    st = [s for s in table1().steps if s.T_K == 360.0 and s.pH <= max_pH]
+    return Protocol(tuple(st) + (Step(pH=st[-1].pH, T_K=295.0, duration_s=st[-1].duration_s),))
+
+
+def run(scene_name: str, levels, verbose=False, max_pH=8.0, max_cuts=10):
     sc = bending_block(**SCENES[scene_name])
+    prot = protocol(max_pH)
     rows = []
     for k in levels:
         t = time.perf_counter()
-        r = simulate(sc, table1(), model="fem", verbose=verbose, **level_counts(k))
+        r = simulate(sc, prot, model="fem", verbose=verbose, max_cuts=max_cuts,
+                     **level_counts(k))
         wall = time.perf_counter() - t
         h = r.history
         row = dict(level=k, dofs=int(r.extras["n_dofs"]), elems=int(r.extras["n_elements"]),
@@ -105,9 +122,13 @@ def main(argv=None):
     ap.add_argument("--levels", type=int, nargs="+", default=[0, 1, 2, 3])
     ap.add_argument("--out", default=None)
     ap.add_argument("--verbose", action="store_true")
+    ap.add_argument("--max-ph", type=float, default=8.0,
+                    help="stop Table 1 at this pH (then cool at it); 8 = the full Table 1")
+    ap.add_argument("--max-cuts", type=int, default=10)
     a = ap.parse_args(argv)
-    print(f"scene {a.scene}: {SCENES[a.scene]}")
-    rows = run(a.scene, a.levels, a.verbose)
+    print(f"scene {a.scene}: {SCENES[a.scene]}; protocol: "
+          + ("Table 1" if a.max_ph >= 8 else f"Table 1 up to pH {a.max_ph:g}, then 295 K"))
+    rows = run(a.scene, a.levels, a.verbose, a.max_ph, a.max_cuts)
     res = analyse(rows)
     print()
     print(f"{'level':>5} {'DOFs':>8} {'lsq deg':>10} {'perim deg':>10}")
@@ -122,7 +143,7 @@ def main(argv=None):
     if a.out:
         os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
         with open(a.out, "w") as f:
-            json.dump({"scene": a.scene, "scene_kwargs": {k: (v if not hasattr(v, "Nv") else
+            json.dump({"scene": a.scene, "max_pH": a.max_ph, "scene_kwargs": {k: (v if not hasattr(v, "Nv") else
                                                               f"fig3a_validation({v.Nv})")
                                                           for k, v in SCENES[a.scene].items()},
                        "rows": rows, "analysis": res}, f, indent=1)

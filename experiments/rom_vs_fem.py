@@ -1,31 +1,39 @@
 """ROM against the full FEM on a family of small bending and curling blocks.
 
 Run:  python -m experiments.rom_vs_fem [--quick] --out FILE.json [--write-reference]
-      python -m experiments.rom_vs_fem --fem-only --cases B2x2 ... --meshes 2.0 1.5
+      python -m experiments.rom_vs_fem --fem-only [--cases B2x2 ...] [--meshes 2 1.5]
 
-Family: validation gel (Fig. 3a, Nv 0.10) with the "liu" SMP (rubbery 10 MPa, glassy
-1.5 GPa), so the blocks bend measurably: bending blocks (Lh, Lv, xi_t) and curling blocks
-(Lv, xi_d[, Lh, xi_t]). For each case, after the paper's Table 1 (actuation pH 2 -> 8 at
-360 K, cooling to 295 K) and after ``scenes.lock_and_unload`` (then pH 2 at 295 K): the
-bending angle and tip position of the FEM on two meshes (the finest is the reference,
-the change from the coarser one its discretisation-error estimate) and of the ROM
-(``section_law`` 'confined' = before, 'compliant' = after this work).
+Family (``CASES``): validation gel (Fig. 3a, Nv 0.10) with the "liu" SMP (rubbery
+10 MPa, glassy 1.5 GPa), so the blocks bend measurably: bending blocks (Lh, Lv, xi_t)
+and curling blocks (Lv, xi_d[, Lh, xi_t]). For each case, after the paper's Table 1
+(actuation pH 2 -> 8 at 360 K, cooling to 295 K) and after ``scenes.lock_and_unload``
+(then pH 2 at 295 K): bending angle and tip position of the FEM on two meshes (the
+finer is the reference, its change from the coarser one the discretisation-error
+estimate; single columns 2.0 / 1.5 mm, blocks of 2-3 columns 3.5 / 3.0 mm because finer
+ones do not converge, see ``CASES``) and of the ROM with ``section_law`` 'confined'
+(before this work) and 'compliant' + end zones (after).
 
 Both models read the protocol the same way: pH and T ramp linearly over each step (the
 FEM's reading; ``simulate_rom(..., ramp=True)``). The FEM solves each protocol step in
 ``--fem-time-split`` linear sub-ramps (default 4): one implicit step per hour-long ramp
-leaves a time-discretisation error of ~4 % in the tip displacement (the Maxwell branch
-of the rubbery SMP relaxes in 15 s and lags the ramp; measured here with splits 1, 2, 4, 8
-on the 3 mm mesh, ``--time-study``).
+leaves a time-discretisation error of ~4 % in the tip displacement (the rubbery SMP's
+Maxwell branch relaxes in 15 s and lags the ramp; ``--time-study``: splits 1, 2, 4, 8
+on the 3 mm mesh give angles 0.7065, 0.7091, 0.7130, 0.7147 deg for the 2 x 2 block).
+
+Section law alone (no ends): the periodic single column (``periodic_column_fem``),
+relaxed at pH 8 / 360 K, on fine meshes, against the ROM's homogeneous column; the
+two-column section with plane reference sections (``periodic_block_fem``: not the true
+interior, see there) against the ROM's interior curvature.
 
 Errors: angle |a_rom - a_fem| / |a_fem|; tip |x_rom - x_fem| / |x_fem - X_tip| (relative
-to the FEM's tip displacement; also reported per block length L).
+to the FEM's tip displacement; also per block length L).
 Stiffness: S = F L sin(beta) / theta (Eq. 20, beta = 90 deg) of the unactuated block at
 pH 2 under a lateral tip force (ramped over 1 h) at 360 K (rubbery) and 295 K (glassy);
 the ratio S_glassy / S_rubbery is compared.
 
 ``--write-reference`` writes tests/data/fem_reference.json (the FEM numbers with mesh
-sizes, command and date) read by tests/solver/rom/test_accuracy.py.
+sizes, command and date) read by tests/solver/rom/test_accuracy.py. FEM results are
+cached in ``--fem-cache`` (one process at a time).
 """
 from __future__ import annotations
 
@@ -53,19 +61,28 @@ CASES = {
     "B1x2": dict(kind="bending", Lh=1, Lv=2, xi_t=1.0),
     "B1x4": dict(kind="bending", Lh=1, Lv=4, xi_t=1.0),
     "B1x8": dict(kind="bending", Lh=1, Lv=8, xi_t=1.0),
-    "B2x2": dict(kind="bending", Lh=2, Lv=2, xi_t=1.0),
-    "B2x4": dict(kind="bending", Lh=2, Lv=4, xi_t=1.0),
-    "B2x8": dict(kind="bending", Lh=2, Lv=8, xi_t=1.0),
-    "B2x4t05": dict(kind="bending", Lh=2, Lv=4, xi_t=0.5),
-    "B3x2t05": dict(kind="bending", Lh=3, Lv=2, xi_t=0.5),
+    "B2x2": dict(kind="bending", Lh=2, Lv=2, xi_t=1.0, meshes=(3.5, 3.0)),
+    "B2x4": dict(kind="bending", Lh=2, Lv=4, xi_t=1.0, meshes=(3.5, 3.0)),
+    "B2x8": dict(kind="bending", Lh=2, Lv=8, xi_t=1.0, meshes=(3.5, 3.0)),
+    "B2x4t05": dict(kind="bending", Lh=2, Lv=4, xi_t=0.5, meshes=(3.5, 3.0)),
+    "B3x2t05": dict(kind="bending", Lh=3, Lv=2, xi_t=0.5, meshes=(3.5, 3.0)),
     "C1x4d1": dict(kind="curling", Lh=1, Lv=4, xi_t=0.0, xi_d=1.0),
-    "C2x2d05": dict(kind="curling", Lh=2, Lv=2, xi_t=0.5, xi_d=0.5),
+    "C2x2d05": dict(kind="curling", Lh=2, Lv=2, xi_t=0.5, xi_d=0.5, meshes=(3.5, 3.0)),
 }
+#: blocks of two or more columns do not converge on meshes of 2.5 mm and finer through
+#: pH 7 -> 8 and the cooling that follows (measured: 2 x 2 at 2.5 / 2.0 / 1.5 mm, 2 x 4
+#: with xi_t 0.5 at 2.0 mm; "invalid points" at the gel's free top next to the shared
+#: wall, which folds over the wall corner: the FEM would need contact there), so they
+#: carry their own, coarser mesh pair; the periodic block section (no free top) converges
+#: on fine meshes and measures that pair's bias (``periodic_block_fem``). The stiffness
+#: runs (pH 2, no swelling) use STIFF_MESHES.
 QUICK_CASES = ("B1x2", "B2x2", "B2x4", "C1x4d1")
-STIFF_CASE = "B2x4"
-STIFF_FORCE_N = 5.0
+#: stiffness cases -> lateral tip force (N): a slender column (beam theory applies) and
+#: a stubby 2 x 4 block (L = width: 3D end effects of the clamp and the load)
+STIFF = {"B1x8": 2.0, "B2x4": 5.0}
+STIFF_MESHES = (2.0, 1.5)
 MESHES = (2.0, 1.5)
-QUICK_MESHES = (3.0, 2.5)
+QUICK_MESHES = (4.0, 3.0)
 ROM_SUBSTEPS = 48
 PROTO_NAMES = ("table1", "unload")
 
@@ -220,6 +237,87 @@ def periodic_column_fem(mesh_size_mm, d_mm=16.0, pH=8.0, T_K=360.0, strains=(0.1
                 N=Ns, mu=mus, strain=eps0, mu_area=mu0, wall_time_s=time.perf_counter() - t0)
 
 
+def periodic_block_fem(mesh_size_mm, Lh=2, xi_t=1.0, pH=8.0, T_K=360.0):
+    """Axial strain and curvature of a bending block's section with the top face held
+    plane *in reference coordinates*: one layer of ``bending_block(Lh, 1, xi_t)``,
+    u_z = h (a + b X) on every top node, rollers at the base, (a, b) solved for zero
+    axial force and moment (Newton, finite-difference Jacobian). Same loading as
+    ``periodic_column_fem``. b is the curvature (rad/mm) of reference sections.
+
+    Not the interior of a long block for Lh > 1: there sections stay plane in the
+    *deformed* coordinates (fit residual 5e-4 mm rms against 2e-2 mm in reference ones,
+    measured on a 2 x 16 block at 3.5 mm, z = 80 mm), because the cores push the frame
+    out laterally by 10-13 % per column, unequally. Measured at 3.5 mm: this cell 0.3726
+    deg/layer, strain 11.86 %; the interior (z 50-130 mm) of the finite 2 x 16 block
+    0.329 deg/layer, 11.11 %. Kept as the diagnostic that found it; the test reference
+    does not use it."""
+    from solver.fem.materials import GelAdapter, SMPAdapter
+    from solver.fem.simulate import scene_mesh
+    from solver.fem.solver import FEMSolver
+    from solver.materials.smp_params import get_smp_preset
+    sc = scenes.bending_block(Lh, 1, xi_t, gel=GEL, smp=SMP)
+    H = sc.h_mm
+    t0 = time.perf_counter()
+
+    def run(a, b):
+        mesh = scene_mesh(sc, mesh_size_mm)
+        mats = {0: GelAdapter(sc.gel, ref_pH=sc.ref_pH),
+                1: SMPAdapter.from_params(get_smp_preset(sc.smp))}
+        sol = FEMSolver.from_mesh(mesh, mats, T0=T_K)
+        X = mesh.nodes
+        bt = np.asarray(mesh.bottom)
+        sol.add_dirichlet("bot", bt, components=(2,))
+        sol.add_dirichlet("top", mesh.top, components=(2,))
+        xmin, xmax, ymin = X[bt, 0].min(), X[bt, 0].max(), X[bt, 1].min()
+        ca = bt[np.argmin(np.hypot(X[bt, 0] - xmin, X[bt, 1] - ymin))]
+        cb = bt[np.argmin(np.hypot(X[bt, 0] - xmax, X[bt, 1] - ymin))]
+        sol.add_dirichlet("pin", [ca], components=(0, 1))
+        sol.add_dirichlet("pin2", [cb], components=(1,))
+        dofs = sol.dirichlet["top"][0]
+        xt = X[dofs // 3, 0] - 0.5 * (Lh - 1) * sc.D_mm
+        pHs = np.linspace(sc.ref_pH, pH, 7)[1:]
+        for k, p in enumerate(pHs):
+            st = sol.solve_step(pH=float(p), T=T_K, dt=3600.0, max_cuts=12,
+                                prescribed={"top": (k + 1) / len(pHs) * H * (a + b * xt)})
+            if not st.converged:
+                raise RuntimeError(f"periodic block did not converge: {st.message}")
+        sol.solve_step(pH=float(pH), T=T_K, dt=1e6, prescribed={"top": H * (a + b * xt)})
+        r = sol.reactions[dofs]
+        return np.array([r.sum(), (r * xt).sum()])
+
+    x = np.array([0.12, 6.5e-4])
+    F = run(*x)
+    J = np.zeros((2, 2))
+    for j, d in enumerate((0.004, 1e-4)):
+        xp = x.copy()
+        xp[j] += d
+        J[:, j] = (run(*xp) - F) / d
+    for _ in range(3):
+        x = x + np.linalg.solve(J, -F)
+        F = run(*x)
+        if abs(F[0]) < 0.05 and abs(F[1]) < 1.0:
+            break
+    return dict(mesh_size_mm=mesh_size_mm, Lh=Lh, xi_t=xi_t, pH=pH, T_K=T_K,
+                strain=float(x[0]), curvature_per_mm=float(x[1]),
+                deg_per_layer=math.degrees(x[1] * H), residual=F.tolist(),
+                wall_time_s=time.perf_counter() - t0)
+
+
+def periodic_block_rom(Lh=2, xi_t=1.0, pH=8.0, T_K=360.0, law="compliant"):
+    """The ROM's interior curvature and axial strain of the same block (relaxed)."""
+    from solver.rom import RomModel
+    sc = scenes.bending_block(Lh, 8, xi_t, gel=GEL, smp=SMP)
+    m = RomModel(sc, equilibrium=True, section_law=law)
+    for p in np.linspace(sc.ref_pH, pH, 7)[1:]:
+        m.step(float(p), T_K, 3600.0)
+    m.step(float(pH), T_K, 1e6)
+    k = float(-m.curvature_per_mm()[0, 0, 8, 1])
+    X = m.node_positions_mm()[0, 0]
+    seg = np.linalg.norm(np.diff(X, axis=0), axis=1)
+    return dict(curvature_per_mm=k, deg_per_layer=math.degrees(k * sc.h_mm),
+                strain=float(seg[8] / m.sec.Le - 1.0))
+
+
 def periodic_column_rom(d_mm=16.0, pH=8.0, T_K=360.0, law="compliant"):
     """The ROM's homogeneous column (same cell, fully relaxed): axial strain and mu."""
     from solver.rom import RomModel
@@ -242,6 +340,7 @@ def periodic_column_rom(d_mm=16.0, pH=8.0, T_K=360.0, law="compliant"):
 def rom_run(scene, protocol, law, ramp=True, n_sub=ROM_SUBSTEPS, **kw):
     from solver.rom import simulate_rom
     t0 = time.perf_counter()
+    kw.setdefault("end_zones", law == "compliant")
     r = simulate_rom(scene, protocol, ramp=ramp, time_substeps=n_sub if ramp else 12,
                      section_law=law, **kw)
     h = r.history
@@ -282,13 +381,23 @@ def load_cache(path):
     return {}
 
 
+def case_meshes(case, meshes, quick=False):
+    """Mesh pair of a case: its own (see CASES) unless quick or given on the command line."""
+    if quick or meshes is not None:
+        return tuple(meshes or QUICK_MESHES)
+    return tuple(CASES[case].get("meshes", MESHES))
+
+
 def run_fem_cases(args, cache, cases, meshes):
     path = fem_cache_path(args)
     for case in cases:
         sc = make_scene(case)
-        for h in meshes:
+        for h in case_meshes(case, meshes, args.quick):
             key = f"{case}@{h:g}"
-            if key in cache and cache[key].get("converged"):
+            if key in cache and (cache[key].get("converged") or not args.retry_failed):
+                if not cache[key].get("converged"):
+                    print(f"FEM {key}: cached failure ({cache[key].get('message')}); "
+                          "--retry-failed to run it again", flush=True)
                 continue
             print(f"FEM {key} ...", flush=True)
             r = fem_run(sc, scenes.lock_and_unload(), h, args.fem_time_split, record=sys.stdout)
@@ -297,18 +406,41 @@ def run_fem_cases(args, cache, cases, meshes):
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(cache, indent=1))
     if args.stiffness:
-        sc = make_scene(STIFF_CASE)
-        for h in meshes:
-            for T in (360.0, 295.0):
-                key = f"stiff:{STIFF_CASE}@{h:g}@{T:g}"
-                if key in cache and cache[key].get("converged"):
-                    continue
-                print(f"FEM {key} ...", flush=True)
-                r = fem_run(sc, stiffness_protocol(T, STIFF_FORCE_N), h, args.fem_time_split,
-                            record=sys.stdout)
-                cache[key] = r
-                path.write_text(json.dumps(cache, indent=1))
+        for case, F in STIFF.items():
+            sc = make_scene(case)
+            for h in (tuple(meshes or QUICK_MESHES) if (args.quick or meshes) else STIFF_MESHES):
+                for T in (360.0, 295.0):
+                    key = f"stiff:{case}@{h:g}@{T:g}"
+                    if key in cache and cache[key].get("converged"):
+                        continue
+                    print(f"FEM {key} ...", flush=True)
+                    r = fem_run(sc, stiffness_protocol(T, F), h, args.fem_time_split,
+                                record=sys.stdout)
+                    cache[key] = r
+                    path.write_text(json.dumps(cache, indent=1))
     return cache
+
+
+def stiffness_entry(cache, case, F, meshes, quick):
+    """FEM stiffnesses (finest mesh) and the ratio's change from the coarser mesh."""
+    sc = make_scene(case)
+    ms = tuple(meshes or QUICK_MESHES) if (quick or meshes) else STIFF_MESHES
+    fine, coarse = min(ms), max(ms)
+    kr, kg = f"stiff:{case}@{fine:g}@360", f"stiff:{case}@{fine:g}@295"
+    if not (kr in cache and kg in cache and cache[kr].get("converged")
+            and cache[kg].get("converged")):
+        return None
+    Sr = stiffness_from(cache[kr], sc, F)
+    Sg = stiffness_from(cache[kg], sc, F)
+    st = {"case": case, "spec": CASES[case], "force_N": F, "mesh_size_mm": fine,
+          "coarse_mesh_size_mm": coarse, "S_rubbery": Sr, "S_glassy": Sg, "ratio": Sg / Sr}
+    kr2, kg2 = f"stiff:{case}@{coarse:g}@360", f"stiff:{case}@{coarse:g}@295"
+    if kr2 in cache and kg2 in cache:
+        Sr2 = stiffness_from(cache[kr2], sc, F)
+        Sg2 = stiffness_from(cache[kg2], sc, F)
+        st.update(coarse_S_rubbery=Sr2, coarse_S_glassy=Sg2,
+                  ratio_change_rel=abs(Sg2 / Sr2 - Sg / Sr) / (Sg / Sr))
+    return st
 
 
 def stiffness_from(run, scene, F):
@@ -316,11 +448,11 @@ def stiffness_from(run, scene, F):
     return F * scene.length_mm / a if a > 0 else float("nan")
 
 
-def build_tables(cache, cases, meshes, laws=("confined", "compliant")):
-    fine, coarse = max(meshes, key=lambda h: -h), min(meshes, key=lambda h: -h)
-    fine, coarse = min(meshes), max(meshes)
+def build_tables(cache, cases, meshes, quick=False, laws=("confined", "compliant")):
     out = {"cases": {}, "stiffness": None}
     for case in cases:
+        ms = case_meshes(case, meshes, quick)
+        fine, coarse = min(ms), max(ms)
         kf, kc = f"{case}@{fine:g}", f"{case}@{coarse:g}"
         if kf not in cache or not cache[kf].get("converged"):
             continue
@@ -342,30 +474,24 @@ def build_tables(cache, cases, meshes, laws=("confined", "compliant")):
             entry["rom"][law] = {w: errors(sc, r, fem, w) for w in PROTO_NAMES}
             entry["rom"][law]["wall_time_s"] = r["wall_time_s"]
         out["cases"][case] = entry
-    # stiffness
-    sc = make_scene(STIFF_CASE)
-    kr, kg = f"stiff:{STIFF_CASE}@{fine:g}@360", f"stiff:{STIFF_CASE}@{fine:g}@295"
-    if kr in cache and kg in cache:
-        Sr = stiffness_from(cache[kr], sc, STIFF_FORCE_N)
-        Sg = stiffness_from(cache[kg], sc, STIFF_FORCE_N)
-        st = {"case": STIFF_CASE, "force_N": STIFF_FORCE_N, "fem_mesh_mm": fine,
-              "fem": dict(S_rubbery=Sr, S_glassy=Sg, ratio=Sg / Sr), "rom": {}}
-        kr2, kg2 = f"stiff:{STIFF_CASE}@{coarse:g}@360", f"stiff:{STIFF_CASE}@{coarse:g}@295"
-        if kr2 in cache and kg2 in cache:
-            r2 = (stiffness_from(cache[kg2], sc, STIFF_FORCE_N) /
-                  stiffness_from(cache[kr2], sc, STIFF_FORCE_N))
-            st["fem"]["ratio_change_rel"] = abs(r2 - Sg / Sr) / (Sg / Sr)
+    out["stiffness"] = []
+    for case, F in STIFF.items():
+        st = stiffness_entry(cache, case, F, meshes, quick)
+        if st is None:
+            continue
+        sc = make_scene(case)
+        st["rom"] = {}
         for law in laws:
             S = {}
             for T, nm in ((360.0, "S_rubbery"), (295.0, "S_glassy")):
-                r = rom_run(sc, stiffness_protocol(T, STIFF_FORCE_N), law)
-                S[nm] = STIFF_FORCE_N * sc.length_mm / math.radians(r["steps"][0]["angle_deg"])
+                r = rom_run(sc, stiffness_protocol(T, F), law)
+                S[nm] = F * sc.length_mm / math.radians(r["steps"][0]["angle_deg"])
             S["ratio"] = S["S_glassy"] / S["S_rubbery"]
-            S["ratio_err"] = abs(S["ratio"] - Sg / Sr) / (Sg / Sr)
-            S["S_rubbery_err"] = abs(S["S_rubbery"] - Sr) / Sr
-            S["S_glassy_err"] = abs(S["S_glassy"] - Sg) / Sg
+            S["ratio_err"] = abs(S["ratio"] - st["ratio"]) / st["ratio"]
+            S["S_rubbery_err"] = abs(S["S_rubbery"] - st["S_rubbery"]) / st["S_rubbery"]
+            S["S_glassy_err"] = abs(S["S_glassy"] - st["S_glassy"]) / st["S_glassy"]
             st["rom"][law] = S
-        out["stiffness"] = st
+        out["stiffness"].append(st)
     return out
 
 
@@ -386,20 +512,18 @@ def print_tables(tab):
             line += (f"{n['angle_rom']:11.4f} {f(n['angle_err'])} {f(n['tip_err'])} "
                      f"{f(n['tip_err_L'])}" if n else "")
             print(line)
-    st = tab.get("stiffness")
-    if st:
-        fe = st["fem"]
-        print(f"stiffness {st['case']} F={st['force_N']} N: FEM S_rub {fe['S_rubbery']:.4g} "
-              f"S_glass {fe['S_glassy']:.4g} ratio {fe['ratio']:.2f} "
-              f"(mesh change {f(fe.get('ratio_change_rel'))} %)")
+    for st in tab.get("stiffness") or []:
+        print(f"stiffness {st['case']} F={st['force_N']} N: FEM S_rub {st['S_rubbery']:.4g} "
+              f"S_glass {st['S_glassy']:.4g} N mm^2 ratio {st['ratio']:.2f} "
+              f"(mesh change {f(st.get('ratio_change_rel'))} %)")
         for law, S in st["rom"].items():
             print(f"  ROM {law:9s}: S_rub {S['S_rubbery']:.4g} ({f(S['S_rubbery_err'])} %) "
                   f"S_glass {S['S_glassy']:.4g} ({f(S['S_glassy_err'])} %) ratio "
                   f"{S['ratio']:.2f} ({f(S['ratio_err'])} %)")
 
 
-def write_reference(cache, cases, meshes, path, argv, periodic=None):
-    fine, coarse = min(meshes), max(meshes)
+def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_block=None,
+                    quick=False):
     ref = {"description": "FEM reference for tests/solver/rom/test_accuracy.py: validation "
                           "gel (Nv 0.10) + liu SMP blocks; protocol scenes.lock_and_unload() "
                           "read as linear ramps per step (FEM), each step split into "
@@ -407,14 +531,19 @@ def write_reference(cache, cases, meshes, path, argv, periodic=None):
                           "step 8",
            "command": "python -m experiments.rom_vs_fem " + " ".join(argv),
            "date": datetime.date.today().isoformat(),
-           "gel": "fig3a_validation(0.10)", "smp": SMP, "mesh_size_mm": fine,
-           "coarse_mesh_size_mm": coarse, "cases": {}, "stiffness": None}
+           "gel": "fig3a_validation(0.10)", "smp": SMP,
+           "tolerances": {"angle_rel": 0.03, "tip_rel_to_displacement": 0.03,
+                          "stiffness_ratio_rel": 0.05},
+           "cases": {}, "stiffness": []}
     for case in cases:
+        ms = case_meshes(case, meshes, quick)
+        fine, coarse = min(ms), max(ms)
         kf, kc = f"{case}@{fine:g}", f"{case}@{coarse:g}"
         if kf not in cache or not cache[kf].get("converged"):
             continue
         sc = make_scene(case)
-        e = {"spec": CASES[case], "n_dofs": cache[kf]["n_dofs"],
+        e = {"spec": CASES[case], "mesh_size_mm": fine, "coarse_mesh_size_mm": coarse,
+             "n_dofs": cache[kf]["n_dofs"],
              "time_split": cache[kf]["time_split"], "wall_time_s": cache[kf]["wall_time_s"]}
         for w in PROTO_NAMES:
             a, t = _pick(cache[kf], w)
@@ -428,20 +557,10 @@ def write_reference(cache, cases, meshes, path, argv, periodic=None):
                 d["tip_change_rel"] = float(np.linalg.norm(t - t2) / np.linalg.norm(t - X))
             e[w] = d
         ref["cases"][case] = e
-    sc = make_scene(STIFF_CASE)
-    kr, kg = f"stiff:{STIFF_CASE}@{fine:g}@360", f"stiff:{STIFF_CASE}@{fine:g}@295"
-    if kr in cache and kg in cache:
-        Sr = stiffness_from(cache[kr], sc, STIFF_FORCE_N)
-        Sg = stiffness_from(cache[kg], sc, STIFF_FORCE_N)
-        ref["stiffness"] = {"case": STIFF_CASE, "spec": CASES[STIFF_CASE],
-                            "force_N": STIFF_FORCE_N, "S_rubbery": Sr, "S_glassy": Sg,
-                            "ratio": Sg / Sr}
-        kr2, kg2 = f"stiff:{STIFF_CASE}@{coarse:g}@360", f"stiff:{STIFF_CASE}@{coarse:g}@295"
-        if kr2 in cache and kg2 in cache:
-            r2 = (stiffness_from(cache[kg2], sc, STIFF_FORCE_N) /
-                  stiffness_from(cache[kr2], sc, STIFF_FORCE_N))
-            ref["stiffness"]["ratio_change_rel"] = abs(r2 - Sg / Sr) / (Sg / Sr)
+    ref["stiffness"] = [st for st in (stiffness_entry(cache, c, F, meshes, quick)
+                                      for c, F in STIFF.items()) if st is not None]
     ref["periodic_column"] = periodic
+    ref["periodic_block"] = periodic_block
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(ref, indent=1))
@@ -475,12 +594,14 @@ def main(argv=None):
     ap.add_argument("--periodic-meshes", nargs="*", type=float, default=None,
                     help="meshes of the periodic (long-column) cell; default 2 1.5 1 "
                          "(quick: 3 2)")
+    ap.add_argument("--retry-failed", action="store_true",
+                    help="re-run FEM cases whose cached run did not converge")
     ap.add_argument("--write-reference", action="store_true")
     ap.add_argument("--reference", default="tests/data/fem_reference.json")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     cases = args.cases or list(QUICK_CASES if args.quick else CASES)
-    meshes = tuple(args.meshes or (QUICK_MESHES if args.quick else MESHES))
+    meshes = tuple(args.meshes) if args.meshes else None
     if args.time_study:
         res = time_study(args)
         Path(args.out).write_text(json.dumps({"time_study": res}, indent=1))
@@ -488,19 +609,27 @@ def main(argv=None):
     cache = load_cache(fem_cache_path(args))
     cache = run_fem_cases(args, cache, cases, meshes)
     pmeshes = tuple(args.periodic_meshes or ((3.0, 2.0) if args.quick else (2.0, 1.5, 1.0)))
-    for h in pmeshes:
-        key = f"periodic@{h:g}"
-        if key not in cache:
-            print(f"FEM {key} ...", flush=True)
-            cache[key] = periodic_column_fem(h)
-            fem_cache_path(args).write_text(json.dumps(cache, indent=1))
+    bmeshes = (3.0, 2.0) if args.quick else (3.0, 2.0, 1.5)
+    todo = [(f"periodic@{h:g}", periodic_column_fem, h) for h in pmeshes]
+    todo += [(f"periodic2@{h:g}", periodic_block_fem, h) for h in bmeshes]
+    if True:
+        for key, fun, h in todo:
+            if key not in cache:
+                print(f"FEM {key} ...", flush=True)
+                cache[key] = fun(h)
+                fem_cache_path(args).write_text(json.dumps(cache, indent=1))
+                print(f"  -> {cache[key]}", flush=True)
     if args.fem_only:
         return
-    tab = build_tables(cache, cases, meshes)
+    tab = build_tables(cache, cases, meshes, args.quick)
     tab["periodic"] = {"fem": [cache[f"periodic@{h:g}"] for h in pmeshes],
                        "rom": {law: periodic_column_rom(law=law)
                                for law in ("confined", "compliant")}}
-    tab.update(quick=args.quick, meshes=list(meshes), fem_time_split=args.fem_time_split,
+    tab["periodic_block"] = {"fem": [cache[f"periodic2@{h:g}"] for h in bmeshes],
+                             "rom": {law: periodic_block_rom(law=law)
+                                     for law in ("confined", "compliant")}}
+    tab.update(quick=args.quick, meshes={c: case_meshes(c, meshes, args.quick) for c in cases},
+               fem_time_split=args.fem_time_split,
                rom_substeps=ROM_SUBSTEPS, wall_time_s=time.perf_counter() - t0)
     print_tables(tab)
     per = tab["periodic"]
@@ -509,13 +638,20 @@ def main(argv=None):
         for r in per["fem"]) + "; ROM " + ", ".join(
         f"{law} {100 * r['strain']:.3f} % (mu {r['mu_area']:.4f})"
         for law, r in per["rom"].items()))
+    pb = tab["periodic_block"]
+    print("periodic 2-column block (d 16 / 17 mm, pH 8, 360 K relaxed): FEM " + ", ".join(
+        f"{r['deg_per_layer']:.4f} deg/layer, strain {100 * r['strain']:.3f} % "
+        f"({r['mesh_size_mm']:g} mm)" for r in pb["fem"]) + "; ROM " + ", ".join(
+        f"{law} {r['deg_per_layer']:.4f} deg/layer, {100 * r['strain']:.3f} %"
+        for law, r in pb["rom"].items()))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(tab, indent=1, default=float))
     print(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
     if args.write_reference:
         write_reference(cache, cases, meshes, args.reference, argv,
-                        periodic=[cache[f"periodic@{h:g}"] for h in pmeshes])
+                        periodic=[cache[f"periodic@{h:g}"] for h in pmeshes],
+                        quick=args.quick)
 
 
 if __name__ == "__main__":

@@ -39,8 +39,24 @@ Pi(J, pH) comes from a table in v = ln(J / lam0^3) (cubic Hermite) x pH (cubic
 Lagrange, the pH weights of ``cell_gel_weights``), or the exact Donnan kernel off the
 table / with ``use_table`` False.
 
-State per gel point p: q[p] = (gamma, s, lam, ds/dlam) (the last two: a linear
-predictor for the next solve) and qh[p, b] (committed / trial).
+Lever arms. Sections stay plane in the deformed configuration, not in the reference
+one: the FEM's interior sections of a two-column block fit a plane in deformed
+coordinates to 5e-4 mm rms against 2e-2 mm in reference coordinates, because the cores
+push the frame out laterally by ~11 %. So a fibre's axial strain is
+e = eps - Ky xi + Kx eta with its deformed lateral position xi = mu_x x, eta = mu_y y,
+mu = tau(eps) + <rho s>: the wall's Poisson contraction plus the mean over the
+section's gel points (weights: gel area) of the hole strain s times the cell's lateral
+stretch per unit s (``wall_modes.solve_row``: rho_x, rho_y, stored in pt_cc[p, 4:6]
+in the kernel's own (x, y) order). With reference lever arms the rod's curvature is
+mu times the true one (the fibre strains are the same for an affine map; measured:
+2 x 8 block, mu = 1.12 turns 0.398 into 0.355 deg/layer at the same axial strain).
+mu comes from the lateral state of the previous evaluation (q_new, the committed state
+at a step's first iteration) and eps, and is left out of the tangent: at convergence the
+lateral state no longer changes, so the converged state is consistent.
+
+State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent) (lam and ds/dlam:
+a linear predictor for the next solve; the fibre's stress and condensed tangent, read
+by ``end_zones``) and qh[p, b] (committed / trial).
 """
 import math
 
@@ -258,9 +274,32 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         kxx = 0.0
         kxy = 0.0
         kyy = 0.0
+        # deformed lever arms (module doc, "Lever arms"): the section's mean lateral
+        # stretch from the last evaluated lateral state of its gel points
+        mux = 1.0
+        muy = 1.0
+        wsum = 0.0
+        sx = 0.0
+        sy = 0.0
         for p in range(pt_off[g], pt_off[g + 1]):
-            x = pt_x[p]
-            y = pt_y[p]
+            wg = pt_wg[p]
+            if wg != 0.0:
+                sp = q_new[p, 1]
+                wsum += wg
+                sx += wg * sp * pt_cc[p, 4]
+                sy += wg * sp * pt_cc[p, 5]
+        if wsum > 0.0:
+            tq = 1.0 - nu * eps * (2.0 + eps)
+            tau0 = math.sqrt(tq) if tq > 0.01 else 0.1
+            mux = tau0 + sx / wsum
+            muy = tau0 + sy / wsum
+            if not (0.2 < mux < 5.0):
+                mux = 1.0
+            if not (0.2 < muy < 5.0):
+                muy = 1.0
+        for p in range(pt_off[g], pt_off[g + 1]):
+            x = mux * pt_x[p]
+            y = muy * pt_y[p]
             e = eps - Ky * x + Kx * y
             if not (abs(e) < 0.9):
                 nbad += 1
@@ -315,6 +354,8 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                 q_new[p, 1] = sl
                 q_new[p, 2] = lam
                 q_new[p, 3] = slope
+                q_new[p, 4] = sg
+                q_new[p, 5] = dsg
                 dg = gam - g_o
                 for b in range(nb):
                     qh_new[p, b] = decay[z, b] * qh_old[p, b] + gE[z, b] * dg

@@ -190,7 +190,7 @@ class RomModel:
             self.pt_cc = cell_constants(scene, s, self.smp.nu)
         else:
             self.PI, self.PIv = self.P, self.Pu
-            self.pt_cc = np.zeros((s.n_pts, 4))
+            self.pt_cc = np.zeros((s.n_pts, 6))
         self.opts[_planar.OP_FREF] = E0 * s.area_mm2
         self.opts[_planar.OP_LREF] = s.width_mm
         self.opts[_planar.OP_KPEN] = kpen
@@ -238,7 +238,7 @@ class RomModel:
         self._g = np.zeros((B, self.n_rods * s.n_el, 3))
         self._hs = np.zeros((B, int(s.sh_off[-1]), 3, self.nb))
         self._sr = np.zeros((B, self.n_rods * s.n_el, 6))
-        self._cq = np.zeros((B, s.n_pts, 4))          # gel lateral state (gamma, s, lam, ds/dlam)
+        self._cq = np.zeros((B, s.n_pts, 6))   # gel state (gamma, s, lam, ds/dlam, P, dP)
         self._cqh = np.zeros((B, s.n_pts, self.nb))   # its Prony branch stresses / k11
         self._pH = np.zeros((B, self.n_cells))
         self._in_pH = np.zeros((B, self.n_zones))

@@ -345,8 +345,9 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
 
 # ------------------------------------------------------- compliant-law constants
 def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
-    """(n_pts, 4) hoop constants (k11, c1, c2, c3) of every gel fibre point (0 on wall
-    points) for the compliant section law.
+    """(n_pts, 6) hoop constants (k11, c1, c2, c3) and lateral stretch ratios (rho of the
+    kernel's x and y, see ``_cell_law``) of every gel fibre point (0 on wall points) for
+    the compliant section law.
 
     Per element, the row of the element's layer at its quadrature height (gel
     diameters and offsets interpolated in z, as the fibre rule) is solved by
@@ -355,7 +356,8 @@ def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
     its own wall (cached per row geometry).
     """
     from . import wall_modes
-    out = np.zeros((sec.n_pts, 4))
+    out = np.zeros((sec.n_pts, 6))
+    swap = sec.planar and sec.plane == "yz"     # the planar kernel's x is then y
     epu = sec.elements_per_unit
     for r in range(sec.n_rods):
         for e in range(sec.n_el):
@@ -378,6 +380,7 @@ def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
                         raise ValueError("a fibre point carries both wall and gel weight; "
                                          "the compliant law needs separate points")
                     i = scene.cells[int(sec.pt_cell[p])].column
-                    out[p] = cc[i, 1:5]
+                    out[p, :4] = cc[i, 1:5]
+                    out[p, 4:6] = cc[i, 6:4:-1] if swap else cc[i, 5:7]
     out.setflags(write=False)
     return out

@@ -14,7 +14,7 @@ from .model import RomModel
 
 def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per_unit: int = 2,
                  equilibrium: bool = True, time_substeps: int = 12, ramp: bool = False,
-                 **options) -> Result:
+                 end_zones: bool = False, **options) -> Result:
     """Step ``scene`` through ``protocol`` (None: Table 1) with one ``RomModel`` copy.
 
     ``equilibrium=True`` (default, the paper's quasi-static reading): the gel is at
@@ -41,6 +41,16 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
     options.setdefault("section_law", "compliant")
     model = RomModel(scene, elements_per_unit=elements_per_unit, equilibrium=equilibrium,
                      **options)
+    ez = None
+    if end_zones:
+        from .end_zones import EndZones
+        ez = EndZones(model)
+
+    def tip_angle():
+        if ez is None:
+            return model.tip_position_mm()[0, 0], float(model.bending_angle_deg()[0, 0])
+        pos, _, ang = ez.tip()
+        return pos, ang
     nz = scene.n_zones
     hist = {k: [] for k in ("time_s", "pH", "T_K", "bending_angle_deg", "tip_position_mm",
                             "converged", "iterations", "substeps")}
@@ -62,6 +72,8 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
         pH_prev, T_prev, F_prev = pH_k, T_k, F_k
         for pH_s, T_s, F_s, dt_s in plan:
             status = model.step(pH_s, T_s, dt_s, F_s)
+            if ez is not None and status.converged[0]:
+                ez.update(dt_s, model.temperatures_K()[0])
             its += int(status.iterations[0])
             subs += int(status.substeps[0])
             if not status.converged[0]:
@@ -70,8 +82,9 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
         hist["time_s"].append(float(model.time_s[0]))
         hist["pH"].append(st.pH_per_zone(nz))
         hist["T_K"].append(st.T_per_zone(nz))
-        hist["bending_angle_deg"].append(float(model.bending_angle_deg()[0, 0]))
-        hist["tip_position_mm"].append(model.tip_position_mm()[0, 0])
+        tip_k, ang_k = tip_angle()
+        hist["bending_angle_deg"].append(ang_k)
+        hist["tip_position_mm"].append(tip_k)
         hist["converged"].append(ok)
         hist["iterations"].append(its)
         hist["substeps"].append(subs)
@@ -90,8 +103,15 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
               "contact_force_N": model.contact_force_N()[0],
               "gel_effective_pH": model.gel_effective_pH()[0],
               "node_positions_mm": model.node_positions_mm()[0]}
-    return Result(model="rom", bending_angle_deg=float(model.bending_angle_deg()[0, 0]),
-                  tip_position_mm=model.tip_position_mm()[0, 0],
-                  centerline_mm=model.centerline_mm(0)[0],
+    extras["end_zones"] = ez is not None
+    extras["rod_tip_position_mm"] = model.tip_position_mm()[0, 0]
+    extras["rod_bending_angle_deg"] = float(model.bending_angle_deg()[0, 0])
+    tip_f, ang_f = tip_angle()
+    cl = model.centerline_mm(0)[0]
+    if ez is not None:
+        cl = ez.centerline(cl)
+        cl[-1] = tip_f
+    return Result(model="rom", bending_angle_deg=ang_f, tip_position_mm=tip_f,
+                  centerline_mm=cl,
                   wall_time_s=time.perf_counter() - t0, converged=converged,
                   message=message, history=history, extras=extras)

@@ -49,9 +49,10 @@ def _outer_points(N, outer, D):
 
 
 def _row_mesh(cells, D, outer, N, n_r):
-    """Nodes (n, 2), quads (m, 4), cell id per quad, hole node loops per cell."""
+    """Nodes (n, 2), quads (m, 4), cell id per quad, hole node loops per cell (the outer
+    boundary loops of the cells are left in ``_row_mesh.outer_loops``)."""
     po = _outer_points(N, outer, D)
-    xs, quads, qcell, loops = [], [], [], []
+    xs, quads, qcell, loops, outs = [], [], [], [], []
     off = 0
     for i, (d, ox, oy) in enumerate(cells):
         cx = i * D
@@ -70,6 +71,7 @@ def _row_mesh(cells, D, outer, N, n_r):
             quads.append(np.column_stack([a + k, a + N + k, a + N + kp, a + kp]))
         qcell.append(np.full(n_r * N, i))
         loops.append(off + k)
+        outs.append(off + n_r * N + k)
         off += (n_r + 1) * N
     X = np.concatenate(xs)
     Q = np.concatenate(quads)
@@ -78,6 +80,7 @@ def _row_mesh(cells, D, outer, N, n_r):
     _, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
     inv = inv.reshape(-1)
     X = X[first]
+    _row_mesh.outer_loops = [inv[lp] for lp in outs]
     return X, inv[Q], np.concatenate(qcell), [inv[lp] for lp in loops]
 
 
@@ -171,15 +174,33 @@ def _cross_sum(P, U):
                                                                         Un[:, 0] * U[:, 1])
 
 
+def _outer_stretch(X, U, loop):
+    """Mean dU_x/dX and dU_y/dY over the region inside a closed node loop (divergence
+    theorem on its boundary: int U_x n_x ds / int X n_x ds, trapezoidal edges)."""
+    a, b = X[loop], X[np.roll(loop, -1)]
+    ua, ub = U[loop], U[np.roll(loop, -1)]
+    t = b - a
+    n = np.column_stack([t[:, 1], -t[:, 0]])          # edge normal times length
+    out = []
+    for k in (0, 1):
+        num = np.sum(0.5 * (ua[:, k] + ub[:, k]) * n[:, k])
+        den = np.sum(0.5 * (a[:, k] + b[:, k]) * n[:, k])
+        out.append(num / den)
+    return np.array(out)
+
+
 def solve_row(cells, D, outer, nu, N=N_CIRC, n_r=N_RAD):
     """Mode constants of every cell of one row section.
 
     cells: sequence of (d_mm, offset_x_mm, offset_y_mm) per column (gel diameter and
-    centre offset from the cell centre). Returns an (Lh, 5) array per cell:
-    (A_h, b2, k11, k12, k22), the FE hole area (mm^2) and the constants divided by A_h
-    with U scaled so that b1 = 2 (see the module docstring).
+    centre offset from the cell centre). Returns an (Lh, 7) array per cell:
+    (A_h, b2, k11, k12, k22, rho_x, rho_y), the FE hole area (mm^2) and the constants
+    divided by A_h with U scaled so that b1 = 2 (see the module docstring), and the
+    cell's mean lateral stretch per unit hole strain s in x and y: the cell's outer
+    boundary moves so that its mean dx/dX is tau + rho_x s (``_outer_stretch``).
     """
     X, Q, qcell, loops = _row_mesh(cells, D, outer, N, n_r)
+    outer_loops = _row_mesh.outer_loops
     Q = _orient(X, Q)
     dN, detJ = _q6_grads(X, Q)
     B = _bmat(dN)
@@ -217,19 +238,20 @@ def solve_row(cells, D, outer, nu, N=N_CIRC, n_r=N_RAD):
     eps = np.stack([grad[..., 0, 0], grad[..., 1, 1], grad[..., 0, 1] + grad[..., 1, 0]], -1)
     Hm = np.einsum("mgki,mgkj->mgij", grad, grad)
     H = np.stack([Hm[..., 0, 0], Hm[..., 1, 1], 2.0 * Hm[..., 0, 1]], -1)
-    out = np.zeros((len(cells), 5))
+    out = np.zeros((len(cells), 7))
     for i, lp in enumerate(loops):
         P = X[lp]
         A_h = _area(P)
         B1, B2 = _cross_sum(P, U[lp])
         c = 2.0 * A_h / B1                  # scale U so that b1 = 2
+        out[i, 5:7] = c * _outer_stretch(X, U, outer_loops[i])
         sel = qcell == i
         wi = w[sel]
         e1, h1 = eps[sel] * c, H[sel] * c * c
         k11 = np.einsum("mgi,ij,mgj,mg->", e1, Dm, e1, wi)
         k12 = np.einsum("mgi,ij,mgj,mg->", e1, Dm, h1, wi)
         k22 = np.einsum("mgi,ij,mgj,mg->", h1, Dm, h1, wi)
-        out[i] = (A_h, B2 * c * c / A_h, k11 / A_h, k12 / A_h, k22 / A_h)
+        out[i, :5] = (A_h, B2 * c * c / A_h, k11 / A_h, k12 / A_h, k22 / A_h)
     return out
 
 
@@ -374,7 +396,8 @@ def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL):
 
 
 def solve_row_nonlinear(cells, D, outer, nu):
-    """Hoop constants (A_h, k11, c1, c2, c3) per cell of one row section.
+    """Hoop constants (A_h, k11, c1, c2, c3, rho_x, rho_y) per cell of one row section
+    (rho: the linear solve's lateral stretch ratios, see ``solve_row``).
 
     The wall correction energy per unit hole area at axial stretch lam is exactly
     tau^4 W_ps(s / tau) (plane-strain SVK energy of the wall at hole strain
@@ -394,7 +417,7 @@ def solve_row_nonlinear(cells, D, outer, nu):
     Wp = nonlinear_energy(cells, D, outer, nu, (s0,) + S_FIT_POS)
     s_all = np.array(S_FIT_NEG + S_FIT_POS)
     Wall = np.concatenate([Wn[1:], Wp[1:]])
-    out = np.zeros((len(cells), 5))
+    out = np.zeros((len(cells), 7))
     for i in range(len(cells)):
         c0 = 0.5 * (Wn[0, i] + Wp[0, i]) / s0 ** 2      # 1/2 k11 of the Q4 mesh
         r = Wall[:, i] / (c0 * s_all ** 2) - 1.0
@@ -403,7 +426,7 @@ def solve_row_nonlinear(cells, D, outer, nu):
             raise RuntimeError(f"wall_modes: nonlinear wall solve of row {cells} failed")
         V = np.stack([s_all, s_all ** 2, s_all ** 3], 1)
         c, *_ = np.linalg.lstsq(V[ok], r[ok], rcond=None)
-        out[i] = (lin[i, 0], lin[i, 2], c[0], c[1], c[2])
+        out[i] = (lin[i, 0], lin[i, 2], c[0], c[1], c[2], lin[i, 5], lin[i, 6])
     return out
 
 

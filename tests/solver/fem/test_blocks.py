@@ -5,13 +5,15 @@ Meshes are coarse (explicit O-grid division counts, see ``solver.fem.mesh``) so 
 whole file runs in well under 90 s; ``pytest -s`` prints the convergence table and the
 stiffness numbers. Larger meshes: ``experiments/fem_convergence.py``.
 
-Materials. With the paper's presets (PAA gel, PLA walls) every block bends by less
-than 0.01 deg in 1-3 layers, and the sign of that residue depends on the balance of
-the wall's Poisson contraction under the gel's lateral push and the gel's axial push
-(physics.md sec. 3: "with a stiff ring even the sign depends..."), so the paper set is
-only checked for running to completion. Shape signs are checked with a gel-dominated
-set: the Fig. 3a validation gel (Nv = 0.1) in the soft "liu" SMP (10 MPa rubbery),
-where the side holding more gel lengthens more and the structure turns away from it.
+Materials. With the paper's presets (PAA gel, PLA walls) the SMP frame of a 2x2
+bending block turns by ~1e-4 deg (perimeter tilt, converged, see
+experiments/fem_convergence.py --scene paper), with a mesh-dependent sign at coarse
+meshes (physics.md sec. 3: "with a stiff ring even the sign depends..."); simulate()'s
+least-squares tip angle (-0.19 deg there) is the tilt of the gels' unequal free-top
+bulges. So the paper set is only checked for running to completion. Shape signs are
+checked with a gel-dominated set: the Fig. 3a validation gel (Nv = 0.1) in the soft
+"liu" SMP (10 MPa rubbery), where the side holding more gel lengthens more and the
+structure turns away from it (both tip measures agree on the sign there).
 """
 from __future__ import annotations
 
@@ -86,7 +88,7 @@ def test_builder_runs_table1_paper_presets(name):
 def test_builder_shape_gel_dominated(name):
     sc, r = _run(name, soft=True)
     _check_common(sc, r)
-    cl, t = r.centerline_mm, r.extras["tip_tangent"]
+    cl, t, tp = r.centerline_mm, r.extras["tip_tangent"], r.extras["tip_tangent_perimeter"]
     d = cl[-1] - cl[0]
     L = sc.length_mm
     assert d[2] > 1.02 * L                  # axial growth
@@ -97,8 +99,8 @@ def test_builder_shape_gel_dominated(name):
     elif name == "bending_block":
         # in-plane (xz) by the y-symmetry of the block; the wider gel column (x = 20)
         # lengthens more, so the top face turns toward -x
-        assert abs(d[1]) < 1e-9 * L and abs(t[1]) < 1e-9
-        assert _signed_deg(t, 0) < -0.1
+        assert abs(d[1]) < 1e-9 * L and abs(t[1]) < 1e-9 and abs(tp[1]) < 1e-9
+        assert _signed_deg(t, 0) < -0.1 and _signed_deg(tp, 0) < -0.05
     else:
         # curling frustums: the +y (front) side holds more gel, lengthens more and the
         # structure turns toward -y, out of the xz plane of the columns; the tip moves to
@@ -110,11 +112,13 @@ def test_builder_shape_gel_dominated(name):
         assert d[1] < 0.0, d
         if name == "s_shape":
             # upper half reversed: its +y turn cancels most of the lower half's -y turn
+            # in simulate()'s tip angle. (Not in the frame's perimeter tilt, -0.42 deg
+            # here: in two layers the top face's own deformation dominates both.)
             _, r1 = _run("curling_block_Lh1", soft=True)
             assert abs(ty) < 0.2 * abs(_signed_deg(r1.extras["tip_tangent"], 1)), ty
             assert cl[1, 1] < 0.0
         else:
-            assert ty < -0.1, ty
+            assert ty < -0.1 and _signed_deg(tp, 1) < -0.05, (ty, tp)
         if name in ("curling_block_Lh1", "ring", "s_shape"):
             assert abs(d[0]) < 1e-9 * L and abs(t[0]) < 1e-9      # planar (yz)
         if name == "curling_block_Lh2":

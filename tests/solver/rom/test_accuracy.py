@@ -4,9 +4,9 @@ The reference holds FEM numbers (finest affordable mesh, see the file's command,
 and per-case mesh sizes; written by ``python -m experiments.rom_vs_fem
 --write-reference``) for a family of small bending and curling blocks after the
 paper's Table 1 and after ``scenes.lock_and_unload``, the bending stiffness ratio
-glassy / rubbery and the long-column (periodic) strain. The ROM (``simulate_rom``
-with its defaults: compliant section law, end zones) runs the same protocol read as
-the FEM reads it (ramps, ``ramp=True``).
+glassy / rubbery and the long-column (periodic) strain. The ROM (``simulate_rom``:
+compliant section law, ``end_zones=True`` to measure the tip as the FEM does) runs the
+same protocol read as the FEM reads it (ramps, ``ramp=True``).
 
 Targets: bending angle within 3 % (relative), tip position within 3 % of the FEM's tip
 displacement, stiffness ratio within 5 %. A target the ROM does not reach yet is an
@@ -35,7 +35,29 @@ ROM_SUBSTEPS = 24
 
 #: (case, protocol, quantity) -> measured relative error of the ROM (at the time of
 #: writing; see experiments/rom_vs_fem.py for the table and what would close the gap)
-KNOWN_MISSES: dict[tuple[str, str, str], float] = {}
+#: Why (measured, see experiments/rom_vs_fem.py and the issue note): the wall of a row
+#: is one collective in-plane mode (every hole under the same pressure), so when two
+#: neighbouring cores push unequally the shared wall's shift, the column widths (FEM
+#: 1.103 / 1.126 laterally, the mode gives 1.110 / 1.065) and the row's elongation
+#: (interior strain ROM 12.27 %, FEM ~11.4 %) are off; the ROM's interior curvature is
+#: then ~8 % high and its end zones (fitted on single columns) add the rest. Curling
+#: (frustum cores, eccentric in y) is a further ~50 % high. Per-cell wall modes with
+#: their coupling stiffness are what would close it.
+KNOWN_MISSES: dict[tuple[str, str, str], float] = {
+    ("B2x2", "table1", "angle"): 0.156,
+    ("B2x2", "unload", "angle"): 0.048,
+    ("B2x2", "unload", "tip"): 0.053,
+    ("B2x4", "table1", "angle"): 0.116,
+    ("B2x4", "unload", "tip"): 0.032,
+    ("B2x8", "table1", "angle"): 0.108,
+    ("B2x8", "table1", "tip"): 0.033,
+    ("B2x8", "unload", "angle"): 0.068,
+    ("B2x8", "unload", "tip"): 0.032,
+    ("B2x4t05", "table1", "angle"): 0.140,
+    ("C1x4d1", "table1", "angle"): 0.508,
+    ("C1x4d1", "unload", "angle"): 0.819,
+    ("stiffness", "B2x4", "ratio"): 0.115,
+}
 
 needs_ref = pytest.mark.skipif(REF is None, reason=f"{REF_PATH} missing: run "
                                "python -m experiments.rom_vs_fem --write-reference")
@@ -53,7 +75,8 @@ def make_scene(spec):
 def rom_history(case):
     from solver.rom import simulate_rom
     sc = make_scene(REF["cases"][case]["spec"])
-    r = simulate_rom(sc, scenes.lock_and_unload(), ramp=True, time_substeps=ROM_SUBSTEPS)
+    r = simulate_rom(sc, scenes.lock_and_unload(), ramp=True, time_substeps=ROM_SUBSTEPS,
+                     end_zones=True)
     assert r.converged, r.message
     return sc, r.history
 
@@ -97,30 +120,32 @@ def test_rom_matches_fem(case, proto, qty):
 
 
 def _stiffness(T_K, st):
+    """ROM stiffness S = F L / theta of the reference's stiffness case at T_K."""
     from solver.rom import simulate_rom
     sc = make_scene(st["spec"])
     f = (st["force_N"], 0.0, 0.0)
     r = simulate_rom(sc, Protocol((Step(pH=2.0, T_K=T_K, duration_s=3600.0, tip_force_N=f),)),
-                     ramp=True, time_substeps=ROM_SUBSTEPS)
+                     ramp=True, time_substeps=ROM_SUBSTEPS, end_zones=True)
     return st["force_N"] * sc.length_mm / math.radians(r.bending_angle_deg)
 
 
 def _stiff_params():
-    key = ("stiffness", "ratio", "ratio")
-    marks = []
-    if REF is None or not REF.get("stiffness"):
-        marks = [pytest.mark.skip(reason="no stiffness reference")]
-    elif key in KNOWN_MISSES:
-        marks = [pytest.mark.xfail(strict=True, reason=(
-            f"ROM stiffness ratio error {100 * KNOWN_MISSES[key]:.1f} % > 5 % (measured)"))]
-    return [pytest.param("ratio", marks=marks, id="glassy_over_rubbery")]
+    out = []
+    for st in (REF or {}).get("stiffness") or []:
+        key = ("stiffness", st["case"], "ratio")
+        marks = []
+        if key in KNOWN_MISSES:
+            marks = [pytest.mark.xfail(strict=True, reason=(
+                f"ROM stiffness ratio error {100 * KNOWN_MISSES[key]:.1f} % > 5 % "
+                f"(measured)"))]
+        out.append(pytest.param(st, marks=marks, id=st["case"]))
+    return out
 
 
 @needs_ref
-@pytest.mark.parametrize("what", _stiff_params())
-def test_bending_stiffness_ratio_glassy_over_rubbery(what):
+@pytest.mark.parametrize("st", _stiff_params())
+def test_bending_stiffness_ratio_glassy_over_rubbery(st):
     """S = F L / theta (Eq. 20, beta = 90 deg) at pH 2, 295 K over 360 K."""
-    st = REF["stiffness"]
     ratio = _stiffness(295.0, st) / _stiffness(360.0, st)
     err = abs(ratio - st["ratio"]) / st["ratio"]
     assert err < STIFF_TOL, (f"S_glassy / S_rubbery ROM {ratio:.2f} FEM {st['ratio']:.2f}: "

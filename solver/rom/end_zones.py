@@ -32,11 +32,16 @@ The top face offsets (gel region delta_g, wall region delta_w of every column) s
 tip centroid and tilt the face normal by their least-squares slope (second moment of
 the whole section); the base offsets translate and rotate the rod rigidly.
 
-BETA_TOP and BETA_BASE are the two constants of this model: derived from the FEM's
-single columns (Lh = 1, Lv = 2, 4, 8, 16 mm cores, after Table 1 only) and checked on the
-rest of the family and on the unloaded states (``experiments/rom_vs_fem.py``). The
-classical parabolic shear-lag profile would give k_s = 8 pi G (assumes l >> R; here
-l ~ R).
+BETA_TOP and BETA_BASE are the two constants of this model, fitted to the FEM's single
+columns (bending_block(1, Lv) with Lv = 2, 4, 8: 16 mm cores in 20 mm frames, validation
+gel Nv 0.1, liu SMP; tip z after Table 1 and after unloading, 1.5 mm mesh): with
+(6.0, 0.2) all six are within 1.1 % of the FEM's tip displacement, and the gel-top /
+wall-top split they imply matches the FEM's (gel +1.5, wall -1.1 mm at pH 8) within
+~0.15 mm. Everything else (two-column bending, curling, the angles) is a check
+(``experiments/rom_vs_fem.py``). Physically k_s = 6 G_eff gives l ~ 9 mm ~ R; the
+classical parabolic shear-lag profile would give k_s = 8 pi G (it assumes l >> R).
+They are not calibrated for other wall/core ratios or gels: there the model is an
+estimate.
 """
 from __future__ import annotations
 
@@ -47,8 +52,8 @@ import numpy as np
 from ..materials import _smp_kernels as _smpk
 from .gel_tables import confined_stress
 
-BETA_TOP = 8.4
-BETA_BASE = 0.35
+BETA_TOP = 6.0
+BETA_BASE = 0.2
 
 
 class EndZones:
