@@ -107,3 +107,18 @@ def part_sizes(R, n_el, nz, nt):
             "target": nt, "time": 1}
 
 
+
+
+@njit(cache=True)
+def pose_errors(tip, tan, targets, inv_L, d_out, c_out):
+    """Curl task errors per copy: |tip / L - target position| and the cosine between the
+    tip tangent and the target tangent (clipped to [-1, 1]). tip, tan: (B, 3)."""
+    for b in range(tip.shape[0]):
+        s = 0.0
+        c = 0.0
+        for k in range(3):
+            u = tip[b, k] * inv_L - targets[b, k]
+            s += u * u
+            c += tan[b, k] * targets[b, 3 + k]
+        d_out[b] = math.sqrt(s)
+        c_out[b] = min(1.0, max(-1.0, c))

@@ -12,6 +12,8 @@ import numpy as np
 
 from solver.rom import RomModel
 
+from ._envk import pose_errors
+
 SUCCESS_BONUS = 10.0
 EQUILIBRIUM_DT_S = 1e6     # one long step: gel and SMP at equilibrium with the bath
 
@@ -110,10 +112,9 @@ class CurlTask:
         return targets
 
     def errors(self, core):
-        tip = core.tip[:, 0] / self.L
-        tan = core.tan[:, 0]
-        d = np.linalg.norm(tip - core.targets[:, :3], axis=1)
-        c = np.clip(np.sum(tan * core.targets[:, 3:], axis=1), -1.0, 1.0)
+        B = core.tip.shape[0]
+        d, c = np.empty(B), np.empty(B)
+        pose_errors(core.tip[:, 0], core.tan[:, 0], core.targets, 1.0 / self.L, d, c)
         return d, c
 
     def evaluate(self, core):
