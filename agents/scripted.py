@@ -33,6 +33,7 @@ class EquilibriumPolicy:
         u = env.unwrapped
         self.scene, self.task, self.ranges = u.scene, u.task, u.ranges
         self.core = u.core
+        self.section_law = getattr(u, "section_law", "confined")
         self.nz = self.scene.n_zones
         self.n_candidates, self.n_rounds = n_candidates, n_rounds
         self.rng = np.random.default_rng(seed)
@@ -45,7 +46,8 @@ class EquilibriumPolicy:
         cand = self.rng.uniform(r.pH_min, r.pH_max, (self.n_candidates, self.nz))
         scale = 0.5 * (r.pH_max - r.pH_min)
         for _ in range(self.n_rounds):
-            m, ok = equilibrium_shapes(self.scene, cand, r.T_max_K)
+            m, ok = equilibrium_shapes(self.scene, cand, r.T_max_K,
+                                       section_law=self.section_law)
             cost = np.where(ok, _pose_cost(self.task, m, target), np.inf)
             i = int(np.argmin(cost))
             if cost[i] < best_cost:

@@ -21,25 +21,41 @@ from solver.materials import fig3a_validation
 
 
 def case_scene(quick: bool):
-    # a block that bends measurably: the paper's validation gel with the liu SMP
-    Lv = 2 if quick else 4
-    return scenes.bending_block(2, Lv, 1.0, gel=fig3a_validation(0.10), smp="liu")
+    """A block that bends measurably (the paper's validation gel with the liu SMP).
+
+    quick: the 2 x 2 bending block (xi_t 1 mm). Full: a curling column (Lv 4, xi_d 1 mm),
+    because blocks of two or more columns do not converge on meshes of 2.5 mm and finer
+    (the gel's free top folds over the shared wall; ``experiments/rom_vs_fem.py``),
+    while the column does down to 1.5 mm."""
+    gel = fig3a_validation(0.10)
+    if quick:
+        return scenes.bending_block(2, 2, 1.0, gel=gel, smp="liu")
+    return scenes.curling_block(4, 1.0, Lh=1, xi_t_mm=0.0, gel=gel, smp="liu")
+
+
+#: ROM options: the compliant law with its end zones (the tip measured as the FEM
+#: measures it: top-face centroid and plane) and the steps read as ramps (the FEM's
+#: reading of a protocol step)
+ROM_OPTS = dict(end_zones=True, ramp=True, time_substeps=24)
+#: FEM increments per protocol step: one implicit step per 1 h ramp leaves ~4 % in the tip
+#: displacement (the rubbery SMP relaxes in 15 s and lags the ramp; rom_vs_fem --time-study)
+FEM_SUBSTEPS = 4
 
 
 def run(quick: bool):
     scene = case_scene(quick)
     rows = []
-    simulate(scene, model="rom", elements_per_unit=1)          # JIT warm-up
+    simulate(scene, model="rom", elements_per_unit=1, **ROM_OPTS)          # JIT warm-up
     for epu in (1, 2, 4):
         t = time.perf_counter()
-        r = simulate(scene, model="rom", elements_per_unit=epu)
+        r = simulate(scene, model="rom", elements_per_unit=epu, **ROM_OPTS)
         rows.append(dict(model="rom", resolution=f"{epu} el/unit", res_value=epu,
                          angle_deg=r.bending_angle_deg, tip_mm=r.tip_position_mm.tolist(),
                          wall_time_s=time.perf_counter() - t, converged=r.converged))
     sizes = (5.0, 4.0, 3.0) if quick else (4.0, 3.0, 2.0, 1.5)
     for h in sizes:
         t = time.perf_counter()
-        r = simulate(scene, model="fem", mesh_size_mm=h)
+        r = simulate(scene, model="fem", mesh_size_mm=h, substeps=FEM_SUBSTEPS)
         rows.append(dict(model="fem", resolution=f"{h:g} mm", res_value=h,
                          angle_deg=r.bending_angle_deg, tip_mm=r.tip_position_mm.tolist(),
                          wall_time_s=time.perf_counter() - t, converged=r.converged,
@@ -61,7 +77,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     scene, rows, ref, ref_err = run(args.quick)
-    print(f"case: bending_block(Lh=2, Lv={scene.Lv}, xi_t=1.0 mm), validation gel Nv 0.10, "
+    what = ("bending_block(Lh=2, Lv=2, xi_t=1.0 mm)" if args.quick else
+            "curling_block(Lv=4, xi_d=1.0 mm, Lh=1)")
+    print(f"case: {what}, validation gel Nv 0.10, "
           f"liu SMP, Table 1; reference = FEM {ref['resolution']} "
           f"(angle {ref['angle_deg']:.4f} deg; its change from the next coarser mesh: "
           f"{100 * ref_err:.1f} %)")

@@ -77,10 +77,18 @@ CASES = {
 #: on fine meshes and measures that pair's bias (``periodic_block_fem``). The stiffness
 #: runs (pH 2, no swelling) use STIFF_MESHES.
 QUICK_CASES = ("B1x2", "B2x2", "B2x4", "C1x4d1")
+#: meshes of the long 2 x 16 block whose interior measures the section law
+#: (``long_block_interior_fem``; the block converges at 3.0 mm and coarser)
+LONG_MESHES = (3.5, 3.0)
 #: stiffness cases -> lateral tip force (N): a slender column (beam theory applies) and
 #: a stubby 2 x 4 block (L = width: 3D end effects of the clamp and the load)
 STIFF = {"B1x8": 2.0, "B2x4": 5.0}
 STIFF_MESHES = (2.0, 1.5)
+#: FEM increments of the stiffness runs' 1 h force ramp: the rubbery SMP's creep
+#: (retardation) time is a_T tau (E_inf + E_1) / E_inf ~ 2300 s for liu at 360 K, so
+#: the 4 increments of the actuation runs under-resolve it (measured on B1x8 at 2 mm,
+#: force held after the first increment: S_rub 3928 / 3716 / 3668 N mm with 4 / 16 / 48)
+STIFF_TIME_SPLIT = 16
 MESHES = (2.0, 1.5)
 QUICK_MESHES = (4.0, 3.0)
 ROM_SUBSTEPS = 48
@@ -96,21 +104,26 @@ def make_scene(case):
 
 
 def split_protocol(protocol: Protocol, m: int, ref_pH: float) -> Protocol:
-    """The same piecewise-linear ramps in m sub-steps per step (FEM reading)."""
+    """The same piecewise-linear ramps in m sub-steps per step (FEM reading): pH, T and
+    the tip force each ramp linearly from the previous step's value over the step."""
     out = []
     pH_prev = ref_pH
     T_prev = protocol.steps[0].T_K
+    F_prev = np.zeros(3)
     for st in protocol.steps:
         pH1, T1 = np.asarray(st.pH, float), np.asarray(st.T_K, float)
         pH0, T0 = np.asarray(pH_prev, float), np.asarray(T_prev, float)
+        F1 = None if st.tip_force_N is None else np.asarray(st.tip_force_N, float)
         for k in range(1, m + 1):
             a = k / m
             pH = pH0 + a * (pH1 - pH0)
             T = T0 + a * (T1 - T0)
+            F = None if F1 is None else tuple(F_prev + a * (F1 - F_prev))
             out.append(Step(pH=pH.tolist() if pH.ndim else float(pH),
                             T_K=T.tolist() if T.ndim else float(T),
-                            duration_s=st.duration_s / m, tip_force_N=st.tip_force_N))
+                            duration_s=st.duration_s / m, tip_force_N=F))
         pH_prev, T_prev = st.pH, st.T_K
+        F_prev = np.zeros(3) if F1 is None else F1
     return Protocol(tuple(out))
 
 
@@ -318,6 +331,86 @@ def periodic_block_rom(Lh=2, xi_t=1.0, pH=8.0, T_K=360.0, law="compliant"):
                 strain=float(seg[8] / m.sec.Le - 1.0))
 
 
+def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4):
+    """Interior of a long bending block (the section law without end effects): the
+    block ``bending_block(Lh, Lv, xi_t)`` through Table 1's actuation (steps 1-6, pH 8
+    at 360 K, ``time_split`` sub-ramps per step), then, over the middle layers
+    (z in [0.3 L, 0.7 L], where the end effects have decayed: measured on 2 x 16 at
+    3.5 mm, rate constant to 4 digits from z = 50 to 130 mm):
+
+    * rot_deg_per_layer: the rotation rate of the sections' weighted least-squares
+      planes (``simulate_fem.section_centroid``, the FEM's own bending-angle measure);
+    * kappa_ref_per_mm, strain: the fit e = a + b (X - X_c) of the material-line
+      stretch between interface sections over reference X (b: curvature of reference
+      sections, a: axial strain at the section centre);
+    * lateral_slope: the sections' area-weighted least-squares slope dx/dX."""
+    from solver.fem.simulate import build_solver, scene_mesh
+    t0 = time.perf_counter()
+    sc = scenes.bending_block(Lh, Lv, xi_t, gel=GEL, smp=SMP)
+    proto = split_protocol(Protocol(scenes.table1().steps[:6]), time_split, sc.ref_pH)
+    mesh = scene_mesh(sc, mesh_size_mm)
+    nz, zc = sc.n_zones, sc.zone_of_cell()
+    T0 = proto.steps[0].T_per_zone(nz)[zc][mesh.cell_index]
+    sol = build_solver(sc, mesh, T0_K=T0)
+    for st in proto.steps:
+        s = sol.solve_step(pH_cell=st.pH_per_zone(nz)[zc], T_cell=st.T_per_zone(nz)[zc],
+                           dt=st.duration_s, loads=np.zeros((mesh.n_nodes, 3)), max_cuts=12)
+        if not s.converged:
+            return dict(converged=False, message=s.message, mesh_size_mm=mesh_size_mm)
+    out = interior_metrics(sc, mesh, sol.deformed_nodes())
+    out.update(converged=True, mesh_size_mm=mesh_size_mm, n_dofs=3 * mesh.n_nodes, Lh=Lh,
+               Lv=Lv, xi_t=xi_t, wall_time_s=time.perf_counter() - t0)
+    return out
+
+
+def interior_metrics(sc, mesh, x):
+    """The middle-layer measures of ``long_block_interior_fem`` from deformed nodes x."""
+    from solver.fem.simulate import _face_quads, plane_weights, section_centroid
+    X = mesh.nodes
+    Lv = sc.Lv
+    h, L, Xc = sc.h_mm, sc.length_mm, 0.5 * (sc.Lh - 1) * sc.D_mm
+    js = [j for j in range(Lv + 1) if 0.3 * L - 1e-9 <= j * h <= 0.7 * L + 1e-9]
+    ang, fits, slopes = [], [], []
+    for j in js:
+        q = _face_quads(mesh, j * h)
+        nodes, w = plane_weights(X, q)
+        _, n = section_centroid(x, (nodes, w, q))
+        ang.append(math.degrees(math.atan2(n[0], n[2])))
+        d = X[nodes, 0] - (w * X[nodes, 0]).sum() / w.sum()
+        e = x[nodes, 0] - (w * x[nodes, 0]).sum() / w.sum()
+        slopes.append(float((w * d * e).sum() / (w * d * d).sum()))
+    key = {(round(a, 6), round(b, 6)): i for i, (a, b) in enumerate(X[:, :2])}
+    for j0, j1 in zip(js[:-1], js[1:]):
+        lo = np.flatnonzero(np.abs(X[:, 2] - j0 * h) < 1e-9)
+        hi = {key_: i for i in np.flatnonzero(np.abs(X[:, 2] - j1 * h) < 1e-9)
+              for key_ in [(round(X[i, 0], 6), round(X[i, 1], 6))]}
+        pr = np.array([(i, hi[(round(X[i, 0], 6), round(X[i, 1], 6))]) for i in lo
+                       if (round(X[i, 0], 6), round(X[i, 1], 6)) in hi])
+        e = np.linalg.norm(x[pr[:, 1]] - x[pr[:, 0]], axis=1) / h - 1.0
+        A = np.column_stack([np.ones(len(pr)), X[pr[:, 0], 0] - Xc, X[pr[:, 0], 1]])
+        fits.append(np.linalg.lstsq(A, e, rcond=None)[0][:2])
+    rate = -np.polyfit(np.array(js) * h, ang, 1)[0]          # deg per mm, turning to -x
+    fits = np.array(fits)
+    return dict(rot_deg_per_layer=float(rate * h),
+                kappa_ref_per_mm=float(fits[:, 1].mean()), strain=float(fits[:, 0].mean()),
+                lateral_slope=float(np.mean(slopes)))
+
+
+def long_block_interior_rom(Lh=2, xi_t=1.0, law="compliant"):
+    """The ROM's interior (relaxed at pH 8 / 360 K): rotation rate (deg/layer), the
+    curvature of reference fibres (kappa mu) and the axial strain."""
+    from solver.rom import RomModel
+    sc = scenes.bending_block(Lh, 8, xi_t, gel=GEL, smp=SMP)
+    m = RomModel(sc, equilibrium=True, section_law=law)
+    for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
+        m.step(float(p), 360.0, 3600.0)
+    m.step(8.0, 360.0, 1e6)
+    k = float(-m.curvature_per_mm()[0, 0, 8, 1])
+    X = m.node_positions_mm()[0, 0]
+    seg = np.linalg.norm(np.diff(X, axis=0), axis=1)
+    return dict(rot_deg_per_layer=math.degrees(k * sc.h_mm), strain=float(seg[8] / m.sec.Le - 1.0))
+
+
 def periodic_column_rom(d_mm=16.0, pH=8.0, T_K=360.0, law="compliant"):
     """The ROM's homogeneous column (same cell, fully relaxed): axial strain and mu."""
     from solver.rom import RomModel
@@ -414,7 +507,7 @@ def run_fem_cases(args, cache, cases, meshes):
                     if key in cache and cache[key].get("converged"):
                         continue
                     print(f"FEM {key} ...", flush=True)
-                    r = fem_run(sc, stiffness_protocol(T, F), h, args.fem_time_split,
+                    r = fem_run(sc, stiffness_protocol(T, F), h, STIFF_TIME_SPLIT,
                                 record=sys.stdout)
                     cache[key] = r
                     path.write_text(json.dumps(cache, indent=1))
@@ -522,8 +615,26 @@ def print_tables(tab):
                   f"{S['ratio']:.2f} ({f(S['ratio_err'])} %)")
 
 
+def long_block_reference(cache):
+    """The long 2 x 16 block's interior (``long_block_interior_fem``) on LONG_MESHES and
+    its mesh-corrected estimate: the finest run times the rollers cell's change of the
+    reference curvature from that mesh to 1.5 mm (the cell reproduces the finite
+    block's curvature and lateral state at equal mesh: 6.503e-4 against 6.488e-4 /mm
+    at 3.5 mm, 6.587e-4 against 6.572e-4 at 3.0 mm)."""
+    runs = [cache[f"long2x16@{h:g}"] for h in LONG_MESHES if f"long2x16@{h:g}" in cache]
+    if not runs:
+        return None
+    fine = min(runs, key=lambda r: r["mesh_size_mm"])
+    per = {r["mesh_size_mm"]: r for k, r in cache.items() if k.startswith("periodic2@")}
+    corr = None
+    if fine["mesh_size_mm"] in per and 1.5 in per:
+        corr = per[1.5]["curvature_per_mm"] / per[fine["mesh_size_mm"]]["curvature_per_mm"]
+    return {"runs": runs, "mesh_correction": corr,
+            "rot_deg_per_layer_estimate": fine["rot_deg_per_layer"] * (corr or 1.0)}
+
+
 def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_block=None,
-                    quick=False):
+                    long_block=None, quick=False):
     ref = {"description": "FEM reference for tests/solver/rom/test_accuracy.py: validation "
                           "gel (Nv 0.10) + liu SMP blocks; protocol scenes.lock_and_unload() "
                           "read as linear ramps per step (FEM), each step split into "
@@ -560,6 +671,7 @@ def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_bl
     ref["stiffness"] = [st for st in (stiffness_entry(cache, c, F, meshes, quick)
                                       for c, F in STIFF.items()) if st is not None]
     ref["periodic_column"] = periodic
+    ref["long_block"] = long_block
     ref["periodic_block"] = periodic_block
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -619,6 +731,12 @@ def main(argv=None):
                 cache[key] = fun(h)
                 fem_cache_path(args).write_text(json.dumps(cache, indent=1))
                 print(f"  -> {cache[key]}", flush=True)
+    for h in LONG_MESHES:
+        key = f"long2x16@{h:g}"
+        if key not in cache:
+            print(f"FEM {key} ...", flush=True)
+            cache[key] = long_block_interior_fem(h)
+            fem_cache_path(args).write_text(json.dumps(cache, indent=1))
     if args.fem_only:
         return
     tab = build_tables(cache, cases, meshes, args.quick)
@@ -651,7 +769,7 @@ def main(argv=None):
     if args.write_reference:
         write_reference(cache, cases, meshes, args.reference, argv,
                         periodic=[cache[f"periodic@{h:g}"] for h in pmeshes],
-                        quick=args.quick)
+                        long_block=long_block_reference(cache), quick=args.quick)
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ import gymnasium as gym
 from gymnasium import spaces
 
 from solver._validate import check_choice, check_int, check_scalar
+from solver.rom.model import SECTION_LAWS
 
 from .core import OBS_CLIP, OBS_ORDER, EnvCore
 from .stimulus import StimulusRanges
@@ -20,7 +21,7 @@ class MorphEnv(gym.Env):
                  pH_range=(2.0, 8.0), T_range_K=(295.0, 360.0), max_dpH_per_step=np.inf,
                  max_dT_K_per_step=np.inf, tau_gel_s=None, tau_thermal_s=0.0,
                  stimulus_cost=0.02, obs_mode="box", time_horizon_steps=40,
-                 render_mode=None, elements_per_unit=1):
+                 render_mode=None, elements_per_unit=1, section_law="confined"):
         check_choice("obs_mode", obs_mode, ("box", "dict"))
         check_choice("render_mode", render_mode, (None, "rgb_array", "human"))
         check_scalar("control_interval_s", control_interval_s, 0.0, 1e8, lo_open=True)
@@ -31,12 +32,14 @@ class MorphEnv(gym.Env):
                                      float(T_range_K[0]), float(T_range_K[1]),
                                      float(max_dpH_per_step), float(max_dT_K_per_step))
         self.scene = scene
-        self.task = task_factory(scene, self.ranges)
+        self.section_law = check_choice("section_law", section_law, SECTION_LAWS)
+        self.task = task_factory(scene, self.ranges, self.section_law)
         self.core = EnvCore(scene, self.task, batch_size=1,
                             control_interval_s=control_interval_s, ranges=self.ranges,
                             tau_gel_s=tau_gel_s, tau_thermal_s=tau_thermal_s,
                             elements_per_unit=elements_per_unit, stimulus_cost=stimulus_cost,
-                            time_horizon_steps=self.time_horizon_steps)
+                            time_horizon_steps=self.time_horizon_steps,
+                            section_law=self.section_law)
         self.obs_mode = obs_mode
         self.render_mode = render_mode
         nz = scene.n_zones

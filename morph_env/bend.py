@@ -73,7 +73,11 @@ class BendEnv(MorphEnv):
     max_dpH_per_step=inf, max_dT_K_per_step=inf, tau_gel_s=None (R^2/D),
     tau_thermal_s=0, stimulus_cost=0.02, obs_mode="box" | "dict", render_mode=None |
     "rgb_array" | "human", time_horizon_steps=40`` (normaliser of the time
-    observation; the episode length is the TimeLimit's ``max_episode_steps``, 40).
+    observation; the episode length is the TimeLimit's ``max_episode_steps``, 40),
+    ``section_law="confined" | "compliant"`` (the ROM's section law, targets included:
+    "confined" holds each gel core at its reference lateral stretch, fast; "compliant"
+    lets the cores expand against their walls, much closer to the full FEM (README,
+    "ROM vs full model") at about half the steps/s).
 
     Default material preset ``"actuator"`` (validation gel Nv 0.10 + liu SMP, see
     ``morph_env.presets``): about +-80 deg with one column actuated. The paper set
@@ -109,14 +113,14 @@ class BendEnv(MorphEnv):
         return {"target_points": pts, "target_tangent": np.array([np.sin(phi), 0, np.cos(phi)])}
 
 
-def _bend_task(scene, ranges, Lh):
-    return SignedBendTask(scene, ranges, Lh=Lh)
+def _bend_task(scene, ranges, section_law="confined", *, Lh):
+    return SignedBendTask(scene, ranges, Lh=Lh, section_law=section_law)
 
 
 class SignedBendTask(BendTask):
     """Bend target on either side: phi_max from actuating the first or last column."""
 
-    def __init__(self, scene, ranges, Lh, **kw):
+    def __init__(self, scene, ranges, Lh, section_law="confined", **kw):
         from .tasks import equilibrium_shapes, signed_plane_angle_deg
         nz = scene.n_zones
         pats = np.full((2, nz), ranges.pH_min)
@@ -125,7 +129,7 @@ class SignedBendTask(BendTask):
                 pats[0, c.zone] = ranges.pH_max
             if c.column == Lh - 1:
                 pats[1, c.zone] = ranges.pH_max
-        m, ok = equilibrium_shapes(scene, pats, ranges.T_max_K)
+        m, ok = equilibrium_shapes(scene, pats, ranges.T_max_K, section_law=section_law)
         phis = signed_plane_angle_deg(m.tip_tangent()[:, 0], scene.plane)
         self.plane = scene.plane
         self.phis = phis

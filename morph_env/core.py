@@ -30,7 +30,8 @@ class EnvCore:
     def __init__(self, scene, task, *, batch_size: int, control_interval_s: float,
                  ranges: StimulusRanges, tau_gel_s: float | None, tau_thermal_s: float,
                  elements_per_unit: int = 1, stimulus_cost: float = 0.02,
-                 time_horizon_steps: int = 40, parallel: bool = False):
+                 time_horizon_steps: int = 40, parallel: bool = False,
+                 section_law: str = "confined"):
         self.scene, self.task, self.B = scene, task, batch_size
         self.dt = float(control_interval_s)
         self.ranges = ranges
@@ -40,7 +41,7 @@ class EnvCore:
         m = self.model = RomModel(scene, batch_size=batch_size, equilibrium=False,
                                   tau_gel_s=tau_gel_s, tau_thermal_s=tau_thermal_s,
                                   elements_per_unit=elements_per_unit, T0_K=ranges.T_max_K,
-                                  parallel=parallel)
+                                  parallel=parallel, section_law=section_law)
         self.smp = get_smp_preset(scene.smp)
         B, nz = self.B, self.nz
         self.pH = np.full((B, nz), float(scene.ref_pH))

@@ -52,7 +52,7 @@ class CurlEnv(MorphEnv):
     with one zone per segment), ``n_targets=64, material="actuator" | "paper"``, and
     the common ``control_interval_s`` (4 h), ``pH_range``, ``T_range_K``, rate
     limits, ``tau_gel_s``, ``tau_thermal_s``, ``stimulus_cost``, ``obs_mode``,
-    ``render_mode``, ``time_horizon_steps``.
+    ``render_mode``, ``time_horizon_steps``, ``section_law`` (see ``BendEnv``).
 
     ## Version History
     * v0: initial version.
@@ -73,7 +73,7 @@ class CurlEnv(MorphEnv):
         else:
             scene = scenes.s_shape(max(Lv, 2), xi_d_mm, zones="segment",
                                    n_segments=n_segments, **mat)
-        super().__init__(scene, lambda s, r: CurlTask(s, r, n_targets=n_targets),
+        super().__init__(scene, lambda s, r, law: CurlTask(s, r, n_targets=n_targets, section_law=law),
                          control_interval_s=control_interval_s, **kwargs)
 
     def task_info(self):

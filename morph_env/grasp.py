@@ -65,7 +65,7 @@ class GraspEnv(MorphEnv):
                                object_radius_mm=object_radius_mm,
                                base_radius_mm=base_radius_mm, friction=friction,
                                zones="segment", n_segments=n_segments, **MATERIALS[material])
-        super().__init__(scene, lambda s, r: GraspTask(s, r, pull_force_N=pull_force_N),
+        super().__init__(scene, lambda s, r, law: GraspTask(s, r, pull_force_N=pull_force_N),
                          control_interval_s=control_interval_s, **kwargs)
 
     def task_info(self):

@@ -18,14 +18,16 @@ SUCCESS_BONUS = 10.0
 EQUILIBRIUM_DT_S = 1e6     # one long step: gel and SMP at equilibrium with the bath
 
 
-def equilibrium_shapes(scene, pH: np.ndarray, T_K: float, elements_per_unit: int = 1):
-    """Run B = len(pH) copies to equilibrium under pH (B, n_zones) at T_K.
+def equilibrium_shapes(scene, pH: np.ndarray, T_K: float, elements_per_unit: int = 1,
+                       section_law: str = "confined"):
+    """Run B = len(pH) copies to equilibrium under pH (B, n_zones) at T_K (with the env's
+    ROM section law, so targets are reachable by the env's own physics).
 
     Returns (model, converged) with the model holding the B equilibrium states.
     """
     pH = np.atleast_2d(np.asarray(pH, dtype=float))
     m = RomModel(scene, batch_size=pH.shape[0], equilibrium=True,
-                 elements_per_unit=elements_per_unit, T0_K=T_K)
+                 elements_per_unit=elements_per_unit, T0_K=T_K, section_law=section_law)
     st = m.step(pH, T_K, EQUILIBRIUM_DT_S)
     return m, st.converged
 
@@ -42,9 +44,9 @@ class BendTask:
     target_dim = 1
 
     def __init__(self, scene, ranges, *, target_fraction=(0.2, 0.9), tolerance_deg=None,
-                 elements_per_unit=1):
+                 elements_per_unit=1, section_law="confined"):
         m, ok = equilibrium_shapes(scene, np.full((1, scene.n_zones), ranges.pH_max),
-                                   ranges.T_max_K, elements_per_unit)
+                                   ranges.T_max_K, elements_per_unit, section_law)
         if not ok.all():
             raise RuntimeError("Bend task: the ROM did not converge at full actuation")
         self.plane = scene.plane
@@ -83,12 +85,14 @@ class CurlTask:
     target_dim = 6
 
     def __init__(self, scene, ranges, *, n_targets=64, library_seed=0, pos_tol=0.05,
-                 angle_tol_deg=10.0, elements_per_unit=1, patterns=None):
+                 angle_tol_deg=10.0, elements_per_unit=1, patterns=None,
+                 section_law="confined"):
         rng = np.random.default_rng(library_seed)
         if patterns is None:
             patterns = rng.uniform(ranges.pH_min, ranges.pH_max, size=(n_targets, scene.n_zones))
             patterns[0] = ranges.pH_max            # the fully actuated pose is always in
-        m, ok = equilibrium_shapes(scene, patterns, ranges.T_max_K, elements_per_unit)
+        m, ok = equilibrium_shapes(scene, patterns, ranges.T_max_K, elements_per_unit,
+                                   section_law)
         L = scene.length_mm
         tip = m.tip_position_mm()[:, 0] / L
         tan = m.tip_tangent()[:, 0]

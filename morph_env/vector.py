@@ -37,7 +37,7 @@ class MorphVectorEnv(VectorEnv):
                             elements_per_unit=kwargs.get("elements_per_unit", 1),
                             stimulus_cost=c.stimulus_cost,
                             time_horizon_steps=proto.time_horizon_steps,
-                            parallel=parallel)
+                            parallel=parallel, section_law=proto.section_law)
         self.obs_mode = proto.obs_mode
         self.single_action_space = proto.action_space
         self.single_observation_space = proto.observation_space

@@ -44,15 +44,26 @@ one: the FEM's interior sections of a two-column block fit a plane in deformed
 coordinates to 5e-4 mm rms against 2e-2 mm in reference coordinates, because the cores
 push the frame out laterally by ~11 %. So a fibre's axial strain is
 e = eps - Ky xi + Kx eta with its deformed lateral position xi = mu_x x, eta = mu_y y,
-mu = tau(eps) + <rho s>: the wall's Poisson contraction plus the mean over the
-section's gel points (weights: gel area) of the hole strain s times the cell's lateral
-stretch per unit s (``wall_modes.solve_row``: rho_x, rho_y, stored in pt_cc[p, 4:6]
-in the kernel's own (x, y) order). With reference lever arms the rod's curvature is
+mu = tau(eps) + sum beta_p s_p / sum alpha_p: the wall's Poisson contraction plus the
+section's area-weighted least-squares lateral slope from the hole strains s of its
+gel points (weights alpha, beta from ``section.cell_constants`` and
+``wall_modes.solve_row``, stored in pt_cc[p, 4:8] in the kernel's own (x, y) order;
+measured on the FEM's 2 x 16 block: slope 1.129). With reference lever arms the rod's curvature is
 mu times the true one (the fibre strains are the same for an affine map; measured:
 2 x 8 block, mu = 1.12 turns 0.398 into 0.355 deg/layer at the same axial strain).
 mu comes from the lateral state of the previous evaluation (q_new, the committed state
 at a step's first iteration) and eps, and is left out of the tangent: at convergence the
 lateral state no longer changes, so the converged state is consistent.
+
+Cores. The gel points of one cell in one element (contiguous in the point order) share
+one lateral state: s is solved once at their gel-weighted mean stretch lam_bar, and each
+point's stress is expanded to first order about it, P_p = P(lam_bar) + P_fix
+(lam_p - lam_bar), P_fix the tangent at fixed s. The section tangent is then P_fix on
+every point minus the rank-one (P_fix - P_cond) W m m^T of the core's mean mode (P_cond
+the condensed tangent, W its gel weight, m the weighted mean of (1, y, -x)): the
+core's mean stretch relaxes laterally, a strain gradient across it does not (its gel
+is one in-plane continuum, not independent fibres). Measured: the 2 x 8 block's
+interior rotation 0.3513 -> 0.3476 deg/layer; a homogeneous column is unchanged.
 
 State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent) (lam and ds/dlam:
 a linear predictor for the next solve; the fibre's stress and condensed tangent, read
@@ -152,7 +163,7 @@ def _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp):
 def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI, PIv,
                    use_table, xH, nu):
     """Lateral solve of one gel fibre: returns (ok, s, gamma, Pi_lam, condensed tangent,
-    ds/dlam).
+    ds/dlam, tangent at fixed s).
 
     ``Et`` is the wall's tangent modulus of the step and C0 the history part of the hoop
     stress: Q = Et k11 gamma + C0. ``s0`` the start value of s. Newton stops when the
@@ -168,7 +179,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     vmin = -gp[GP_LNLAM03] + A_MIN_EXCESS       # J > 1
     rad = 1.0 - nu * (lam * lam - 1.0)
     if not (rad > 0.05) or not (lam > 0.05):
-        return False, s0, 0.0, 0.0, 0.0, 0.0
+        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0
     tau = math.sqrt(rad)
     itau = 1.0 / tau
     taup = -nu * lam * itau
@@ -200,7 +211,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
             bad = not (v > vmin)
         if bad:
             if it == 0:
-                return False, s0, 0.0, 0.0, 0.0, 0.0
+                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0
             s = 0.5 * (s + s_prev)     # back toward the last valid iterate
             continue
         P, Pv = _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp)
@@ -216,7 +227,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         R = Wa * As + Q * gs
         Pss = Waa * As * As + 2.0 * Wa + kE * gs * gs + Q * gss
         if not (Pss > 0.0):
-            return False, s, 0.0, 0.0, 0.0, 0.0
+            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0
         ds = -R / Pss
         if ds > S_STEP:
             ds = S_STEP
@@ -228,7 +239,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         s_prev = s
         s += ds
     if not ok:
-        return False, s, 0.0, 0.0, 0.0, 0.0
+        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0
     ds_last = ds
     # resultant and condensed tangent at the converged s (values of the last evaluation)
     ts = tau + s
@@ -247,7 +258,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     Pll = (Waa * At * At * taup * taup + 2.0 * Wal * At * taup +
            Wa * (2.0 * taup * taup + At * taupp) + Wll + kE * gl * gl + Q * gll)
     return (True, s + ds_last, gam + gs * ds_last, Pl + Psl * ds_last,
-            Pll - Psl * Psl / Pss, -Psl / Pss)
+            Pll - Psl * Psl / Pss, -Psl / Pss, Pll)
 
 
 @njit(cache=True)
@@ -278,25 +289,34 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         # stretch from the last evaluated lateral state of its gel points
         mux = 1.0
         muy = 1.0
-        wsum = 0.0
+        awx = 0.0
+        awy = 0.0
         sx = 0.0
         sy = 0.0
         for p in range(pt_off[g], pt_off[g + 1]):
-            wg = pt_wg[p]
-            if wg != 0.0:
+            if pt_wg[p] != 0.0:
                 sp = q_new[p, 1]
-                wsum += wg
-                sx += wg * sp * pt_cc[p, 4]
-                sy += wg * sp * pt_cc[p, 5]
-        if wsum > 0.0:
+                awx += pt_cc[p, 4]
+                sx += pt_cc[p, 5] * sp
+                awy += pt_cc[p, 6]
+                sy += pt_cc[p, 7] * sp
+        if awx > 0.0 or awy > 0.0:
             tq = 1.0 - nu * eps * (2.0 + eps)
             tau0 = math.sqrt(tq) if tq > 0.01 else 0.1
-            mux = tau0 + sx / wsum
-            muy = tau0 + sy / wsum
+            mux = tau0 + sx / awx if awx > 0.0 else tau0
+            muy = tau0 + sy / awy if awy > 0.0 else tau0
             if not (0.2 < mux < 5.0):
                 mux = 1.0
             if not (0.2 < muy < 5.0):
                 muy = 1.0
+        grp_end = -1            # one past the current core's gel points
+        grp_W = 0.0
+        grp_Sx = 0.0
+        grp_Sy = 0.0
+        grp_sg = 0.0
+        grp_Pfix = 0.0
+        grp_Pcond = 0.0
+        lam_bar = 1.0
         for p in range(pt_off[g], pt_off[g + 1]):
             x = mux * pt_x[p]
             y = muy * pt_y[p]
@@ -324,43 +344,70 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                 k = ws * (lam * lam * Et[z] + Sm)
             wg = pt_wg[p]
             if wg != 0.0:
-                k11 = pt_cc[p, 0]
-                gEs = Et[z] - E_inf
-                H = 0.0
-                for b in range(nb):
-                    H += decay[z, b] * qh_old[p, b]
-                g_o = q_old[p, 0]
-                C0 = k11 * (H - gEs * g_o)
-                i0 = gi0[c]
-                # warm start: this copy's last trial s, extrapolated linearly in lam (the
-                # driver resets the trial state to the base state at the start of every
-                # copy's step); the base state's s if that is not usable
-                s0 = q_new[p, 1] + q_new[p, 3] * (lam - q_new[p, 2])
-                if not (abs(s0) < 2.0):
-                    s0 = q_old[p, 1]
-                ok, sl, gam, sg, dsg, slope = gel_cell_point(lam, s0, k11, pt_cc[p, 1],
-                                                      pt_cc[p, 2], pt_cc[p, 3], Et[z], C0,
-                                                      gp, i0, gw[c, 0], gw[c, 1], gw[c, 2],
-                                                      gw[c, 3], PI, PIv, use_table, gxH[c],
-                                                      nu)
-                if not ok:
-                    nbad += 1
-                    sl = q_old[p, 1]
-                    gam = g_o
-                    sg = 0.0
-                    dsg = 0.0
-                    slope = 0.0
-                q_new[p, 0] = gam
-                q_new[p, 1] = sl
-                q_new[p, 2] = lam
-                q_new[p, 3] = slope
-                q_new[p, 4] = sg
-                q_new[p, 5] = dsg
-                dg = gam - g_o
-                for b in range(nb):
-                    qh_new[p, b] = decay[z, b] * qh_old[p, b] + gE[z, b] * dg
-                s += wg * sg
-                k += wg * dsg
+                if p >= grp_end:
+                    # a new core: its gel points (contiguous, same cell) share one
+                    # lateral state, solved at their mean stretch (module doc, "Cores")
+                    if grp_W > 0.0:
+                        cc_ = (grp_Pfix - grp_Pcond) / grp_W
+                        k00 -= cc_ * grp_W * grp_W
+                        k0x -= cc_ * grp_W * grp_Sy
+                        k0y += cc_ * grp_W * grp_Sx
+                        kxx -= cc_ * grp_Sy * grp_Sy
+                        kxy += cc_ * grp_Sy * grp_Sx
+                        kyy -= cc_ * grp_Sx * grp_Sx
+                    grp_end = p
+                    grp_W = 0.0
+                    grp_Sx = 0.0
+                    grp_Sy = 0.0
+                    lsum = 0.0
+                    while (grp_end < pt_off[g + 1] and pt_wg[grp_end] != 0.0
+                           and pt_cell[grp_end] == c):
+                        xq = mux * pt_x[grp_end]
+                        yq = muy * pt_y[grp_end]
+                        lsum += pt_wg[grp_end] * (1.0 + eps - Ky * xq + Kx * yq)
+                        grp_W += pt_wg[grp_end]
+                        grp_end += 1
+                    lam_bar = lsum / grp_W
+                    k11 = pt_cc[p, 0]
+                    gEs = Et[z] - E_inf
+                    H = 0.0
+                    for b in range(nb):
+                        H += decay[z, b] * qh_old[p, b]
+                    g_o = q_old[p, 0]
+                    C0 = k11 * (H - gEs * g_o)
+                    i0 = gi0[c]
+                    # warm start: this copy's last trial s, extrapolated linearly in lam
+                    # (the driver resets the trial state to the base state at the start
+                    # of every copy's step); the base state's s if that is not usable
+                    s0 = q_new[p, 1] + q_new[p, 3] * (lam_bar - q_new[p, 2])
+                    if not (abs(s0) < 2.0):
+                        s0 = q_old[p, 1]
+                    ok, sl, gam, grp_sg, grp_Pcond, slope, grp_Pfix = gel_cell_point(
+                        lam_bar, s0, k11, pt_cc[p, 1], pt_cc[p, 2], pt_cc[p, 3], Et[z], C0,
+                        gp, i0, gw[c, 0], gw[c, 1], gw[c, 2], gw[c, 3], PI, PIv, use_table,
+                        gxH[c], nu)
+                    if not ok:
+                        nbad += 1
+                        sl = q_old[p, 1]
+                        gam = g_o
+                        grp_sg = 0.0
+                        grp_Pcond = 0.0
+                        grp_Pfix = 0.0
+                        slope = 0.0
+                    dg = gam - g_o
+                    for q in range(p, grp_end):
+                        q_new[q, 0] = gam
+                        q_new[q, 1] = sl
+                        q_new[q, 2] = lam_bar
+                        q_new[q, 3] = slope
+                        q_new[q, 4] = grp_sg
+                        q_new[q, 5] = grp_Pcond
+                        for b in range(nb):
+                            qh_new[q, b] = decay[z, b] * qh_old[q, b] + gE[z, b] * dg
+                s += wg * (grp_sg + grp_Pfix * (lam - lam_bar))
+                k += wg * grp_Pfix
+                grp_Sx += wg * x
+                grp_Sy += wg * y
             N += s
             Mx += s * y
             My -= s * x
@@ -370,6 +417,14 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
             kxx += k * y * y
             kxy -= k * x * y
             kyy += k * x * x
+        if grp_W > 0.0:
+            cc_ = (grp_Pfix - grp_Pcond) / grp_W
+            k00 -= cc_ * grp_W * grp_W
+            k0x -= cc_ * grp_W * grp_Sy
+            k0y += cc_ * grp_W * grp_Sx
+            kxx -= cc_ * grp_Sy * grp_Sy
+            kxy += cc_ * grp_Sy * grp_Sx
+            kyy -= cc_ * grp_Sx * grp_Sx
         for i in range(6):
             res[g, i] = 0.0
             for j in range(6):

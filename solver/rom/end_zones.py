@@ -75,7 +75,7 @@ class EndZones:
         D = sc.D_mm
         circle = sc.outer == "circle"
         self.cols = []
-        for g in (self.g_top, self.g_base):
+        for g, layer, face in ((self.g_top, sc.Lv - 1, "top"), (self.g_base, 0, "bottom")):
             pts = np.arange(s.pt_off[g], s.pt_off[g + 1])
             col = np.array([sc.cells[c].column for c in s.pt_cell[pts]])
             gel = pts[s.pt_wg[pts] > 0]
@@ -83,10 +83,15 @@ class EndZones:
             per = []
             for i in range(Lh):
                 gi = gel[col[s.pt_wg[pts] > 0] == i]
-                Ag = s.pt_wg[gi].sum()
-                xg = (s.pt_wg[gi] * s.pt_x[gi]).sum() / Ag
-                yg = (s.pt_wg[gi] * s.pt_y[gi]).sum() / Ag
+                # the face's own gel region (a frustum's top / bottom disc), not the end
+                # element's quadrature section: the result must not depend on the
+                # element count
+                cell = sc.cells[int(s.rod_cells[0, layer, i])]
+                d = cell.d_top_mm if face == "top" else cell.d_bottom_mm
+                ox, oy = cell.offset_top_mm if face == "top" else cell.offset_bottom_mm
                 cx = i * D - 0.5 * (Lh - 1) * D
+                Ag = math.pi * d * d / 4.0
+                xg, yg = cx + ox, oy
                 Ac = math.pi * D * D / 4 if circle else D * D
                 Aw = Ac - Ag
                 per.append(dict(gel=gi, Ag=Ag, xg=xg, yg=yg, Aw=Aw, xw=(Ac * cx - Ag * xg) / Aw,

@@ -345,9 +345,16 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
 
 # ------------------------------------------------------- compliant-law constants
 def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
-    """(n_pts, 6) hoop constants (k11, c1, c2, c3) and lateral stretch ratios (rho of the
-    kernel's x and y, see ``_cell_law``) of every gel fibre point (0 on wall points) for
-    the compliant section law.
+    """(n_pts, 8) hoop constants (k11, c1, c2, c3) and lever-arm weights (alpha_x, beta_x,
+    alpha_y, beta_y, in the kernel's own x / y order, see ``_cell_law``, "Lever arms")
+    of every gel fibre point (0 on wall points) for the compliant section law.
+
+    The section's lateral stretch is the area-weighted least-squares slope of the
+    deformed lateral position on the reference one, the measure of the FEM's section
+    planes: mu = tau + sum_p beta_p s_p / sum_p alpha_p. Per cell k (``wall_modes.
+    _lever_data``: g, w, Iw, A X_c^2; gel second moment I_g about the cell centre)
+    sum alpha = A X_c^2 + I_g + Iw and sum beta = g_k + I_g + w_k, spread over the
+    cell's gel points by their gel weight.
 
     Per element, the row of the element's layer at its quadrature height (gel
     diameters and offsets interpolated in z, as the fibre rule) is solved by
@@ -356,8 +363,9 @@ def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
     its own wall (cached per row geometry).
     """
     from . import wall_modes
-    out = np.zeros((sec.n_pts, 6))
+    out = np.zeros((sec.n_pts, 8))
     swap = sec.planar and sec.plane == "yz"     # the planar kernel's x is then y
+
     epu = sec.elements_per_unit
     for r in range(sec.n_rods):
         for e in range(sec.n_el):
@@ -374,13 +382,25 @@ def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
                                                         cell.offset_bottom_mm[1])
                 row.append((d, ox, oy))
             cc = wall_modes.row_constants_nonlinear(row, scene.D_mm, scene.outer, nu)
-            for p in range(int(sec.pt_off[g]), int(sec.pt_off[g + 1])):
+            pts = range(int(sec.pt_off[g]), int(sec.pt_off[g + 1]))
+            wcol = np.zeros(scene.Lh)
+            for p in pts:
+                if sec.pt_wg[p] != 0.0:
+                    wcol[scene.cells[int(sec.pt_cell[p])].column] += sec.pt_wg[p]
+            for p in pts:
                 if sec.pt_wg[p] != 0.0:
                     if sec.pt_ws[p] != 0.0:
                         raise ValueError("a fibre point carries both wall and gel weight; "
                                          "the compliant law needs separate points")
                     i = scene.cells[int(sec.pt_cell[p])].column
                     out[p, :4] = cc[i, 1:5]
-                    out[p, 4:6] = cc[i, 6:4:-1] if swap else cc[i, 5:7]
+                    d, ox, oy = row[i]
+                    A_g, I0 = math.pi * d * d / 4.0, math.pi * d ** 4 / 64.0
+                    f = sec.pt_wg[p] / wcol[i]
+                    gx, wx, wy, Iwx, Iwy, AX2 = cc[i, 5:11]
+                    Igx, Igy = I0 + A_g * ox * ox, I0 + A_g * oy * oy
+                    ax, bx = f * (AX2 + Igx + Iwx), f * (gx + Igx + wx)
+                    ay, by = f * (Igy + Iwy), f * (Igy + wy)
+                    out[p, 4:8] = (ay, by, ax, bx) if swap else (ax, bx, ay, by)
     out.setflags(write=False)
     return out

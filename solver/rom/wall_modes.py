@@ -189,15 +189,87 @@ def _outer_stretch(X, U, loop):
     return np.array(out)
 
 
+def _moments(X, Q, qcell, U, D, outer, L):
+    """First-moment terms of a row's in-plane displacement U (see ``_lever_data``):
+    (sum_c A_c X_c dx_c, sum_c sum_wall A (X - X_c) du_x, the same in y, Iw (L, 2)).
+    The cell square's centre moves midway between its x-edges (mean over each edge's
+    nodes, as the FEM's wall lines are read); a ring has no x-edges (X_c = 0)."""
+    d1, d2 = X[Q[:, 2]] - X[Q[:, 0]], X[Q[:, 3]] - X[Q[:, 1]]
+    qa = np.abs(0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]))
+    qc = X[Q].mean(axis=1)
+    A_c = math.pi * D * D / 4.0 if outer == "circle" else D * D
+    xc = D * np.arange(L) - 0.5 * (L - 1) * D
+    U = U - U.mean(axis=0)                      # translation is not a deformation
+    qu = U[Q].mean(axis=1)
+    gc = wx = wy = 0.0
+    Iw = np.zeros((L, 2))
+    for i in range(L):
+        if outer != "circle":
+            dxc = 0.0
+            for xe in (i * D - 0.5 * D, i * D + 0.5 * D):
+                on = np.abs(X[:, 0] - xe) < 1e-9 * D
+                dxc += 0.5 * U[on, 0].mean()
+            gc += A_c * xc[i] * dxc
+        sel = qcell == i
+        d = qc[sel] - np.array([i * D, 0.0])
+        du = qu[sel] - (qa[sel, None] * qu[sel]).sum(0) / qa[sel].sum()
+        m = (qa[sel, None] * d * du).sum(0)
+        wx += m[0]
+        wy += m[1]
+        Iw[i] = (qa[sel, None] * d * d).sum(0)
+    return gc, wx, wy, Iw
+
+
+def _lever_data(X, Q, qcell, loops, lu, free, n, D, outer):
+    """Per cell k: (g_x, w_x, w_y, Iw_x, Iw_y, A X_c^2), the coefficients of the row's
+    area-weighted first moment sum A X x_def (x_def the deformed lateral position, X from
+    the row centre) in the hole strains s_k, from one plane-strain solve per hole
+    (unit pressure in that hole alone; the hole strains s = S p then give p = S^-1 s, so
+    unequal neighbours are exact in the linear range):
+      cell centres:  sum_c A_c X_c x_c = tau sum A_c X_c^2 + sum_k g_k s_k,
+      walls about their cell centre: sum_c sum_wall A (X - X_c)(x - x_c)
+                     = tau sum Iw + sum_k w_k s_k   (w_y likewise in y),
+    Iw the walls' second moments about their cell centres (mm^4), A X_c^2 the cell's own
+    term (A_c the full cell area). The gel of cell k adds I_g (tau + s_k) (homogeneous
+    hole strain), see ``section.cell_constants``."""
+    L = len(loops)
+    A_c = math.pi * D * D / 4.0 if outer == "circle" else D * D
+    xc = D * np.arange(L) - 0.5 * (L - 1) * D
+    S = np.zeros((L, L))            # hole strain of hole i per unit pressure in hole j
+    Gc = np.zeros(L)                # sum_c A_c X_c dx_c per unit pressure in hole j
+    Wx = np.zeros(L)
+    Wy = np.zeros(L)
+    Iw = _moments(X, Q, qcell, np.zeros_like(X), D, outer, L)[3]
+    for j, lp in enumerate(loops):
+        f = np.zeros(2 * n)
+        nl = _loop_normals(X, lp)
+        for k, (a, b) in enumerate(zip(lp, np.roll(lp, -1))):
+            f[2 * a:2 * a + 2] += 0.5 * nl[k]
+            f[2 * b:2 * b + 2] += 0.5 * nl[k]
+        u = np.zeros(2 * n)
+        u[free] = lu.solve(f[free])
+        U = u.reshape(n, 2)
+        for i, lpi in enumerate(loops):
+            S[i, j] = _cross_sum(X[lpi], U[lpi])[0] / (2.0 * _area(X[lpi]))
+        Gc[j], Wx[j], Wy[j], _ = _moments(X, Q, qcell, U, D, outer, L)
+    Si = np.linalg.inv(S)
+    out = np.zeros((L, 6))
+    out[:, 0] = Gc @ Si
+    out[:, 1] = Wx @ Si
+    out[:, 2] = Wy @ Si
+    out[:, 3:5] = Iw
+    out[:, 5] = A_c * xc ** 2
+    return out
+
+
 def solve_row(cells, D, outer, nu, N=N_CIRC, n_r=N_RAD):
     """Mode constants of every cell of one row section.
 
     cells: sequence of (d_mm, offset_x_mm, offset_y_mm) per column (gel diameter and
-    centre offset from the cell centre). Returns an (Lh, 7) array per cell:
-    (A_h, b2, k11, k12, k22, rho_x, rho_y), the FE hole area (mm^2) and the constants
-    divided by A_h with U scaled so that b1 = 2 (see the module docstring), and the
-    cell's mean lateral stretch per unit hole strain s in x and y: the cell's outer
-    boundary moves so that its mean dx/dX is tau + rho_x s (``_outer_stretch``).
+    centre offset from the cell centre). Returns an (Lh, 11) array per cell:
+    (A_h, b2, k11, k12, k22) the FE hole area (mm^2) and the constants divided by A_h
+    with U scaled so that b1 = 2 (see the module docstring), then the lever-arm data of
+    ``_lever_data`` (used by the ROM's lever arms, ``_cell_law``, "Lever arms").
     """
     X, Q, qcell, loops = _row_mesh(cells, D, outer, N, n_r)
     outer_loops = _row_mesh.outer_loops
@@ -226,9 +298,11 @@ def solve_row(cells, D, outer, nu, N=N_CIRC, n_r=N_RAD):
     far = int(np.argmax(X[:, 0] - X[0, 0]))
     fix = np.array([0, 1, 2 * far + 1])
     free = np.setdiff1d(np.arange(2 * n), fix)
+    lu = spl.splu(K[free][:, free].tocsc())
     u = np.zeros(2 * n)
-    u[free] = spl.spsolve(K[free][:, free].tocsc(), f[free])
+    u[free] = lu.solve(f[free])
     U = u.reshape(n, 2)
+    lever = _lever_data(X, Q, qcell, loops, lu, free, n, D, outer)
     # recover the incompatible amplitudes and the full gradient per Gauss point
     ue = U[Q].reshape(-1, 8)
     a_inc = -np.einsum("mij,mbj,mb->mi", Kii_inv, Kci, ue)
@@ -238,13 +312,14 @@ def solve_row(cells, D, outer, nu, N=N_CIRC, n_r=N_RAD):
     eps = np.stack([grad[..., 0, 0], grad[..., 1, 1], grad[..., 0, 1] + grad[..., 1, 0]], -1)
     Hm = np.einsum("mgki,mgkj->mgij", grad, grad)
     H = np.stack([Hm[..., 0, 0], Hm[..., 1, 1], 2.0 * Hm[..., 0, 1]], -1)
-    out = np.zeros((len(cells), 7))
+    out = np.zeros((len(cells), 11))
+    out[:, 5:] = lever
     for i, lp in enumerate(loops):
         P = X[lp]
         A_h = _area(P)
         B1, B2 = _cross_sum(P, U[lp])
         c = 2.0 * A_h / B1                  # scale U so that b1 = 2
-        out[i, 5:7] = c * _outer_stretch(X, U, outer_loops[i])
+
         sel = qcell == i
         wi = w[sel]
         e1, h1 = eps[sel] * c, H[sel] * c * c
@@ -275,6 +350,8 @@ def row_constants(cells, D, outer, nu, N=N_CIRC, n_r=N_RAD):
 S_FIT_POS = (0.025, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3)
 S_FIT_NEG = (-0.025,)
 S_LO, S_HI = -0.025, 0.3
+#: hole strain of the lever arms' nonlinear secant (``solve_row_nonlinear``)
+S_STAR = 0.25
 N_CIRC_NL = 96
 N_RAD_NL = 6
 
@@ -340,11 +417,13 @@ def _area_ops(X, loop, n):
     return sgn * HA
 
 
-def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL):
+def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL,
+                     moments=None):
     """Plane-strain SVK (E = 1) wall energy of each cell per unit hole area when every
     hole of the row has the area A_h (1 + s)^2, for s in ``s_values`` (continuation
     in the given order from s = 0). Returns (len(s_values), Lh); NaN rows from the first
-    strain at which Newton lost the path (buckling of a thin wall)."""
+    strain at which Newton lost the path (buckling of a thin wall). ``moments``: a list
+    that receives ``_moments`` (first three terms) of the field at every s."""
     X, Q, qcell, loops = _row_mesh(cells, D, outer, N, n_r)
     Q = _orient(X, Q)
     dN, w = _q4_grads(X, Q)
@@ -392,12 +471,14 @@ def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL):
             break
         W, _, _ = _svk_plane(U.reshape(n, 2), Q, dN, w, Dm, False)
         out[k] = [W[qcell == i].sum() / A0[i] for i in range(nh)]
+        if moments is not None:
+            moments.append(_moments(X, Q, qcell, U.reshape(n, 2), D, outer, nh)[:3])
     return out
 
 
 def solve_row_nonlinear(cells, D, outer, nu):
-    """Hoop constants (A_h, k11, c1, c2, c3, rho_x, rho_y) per cell of one row section
-    (rho: the linear solve's lateral stretch ratios, see ``solve_row``).
+    """Hoop constants (A_h, k11, c1, c2, c3) per cell of one row section, then the linear
+    solve's lateral-stretch data (rho_x, rho_y, rw_x, rw_y, Iw_x, Iw_y; ``solve_row``).
 
     The wall correction energy per unit hole area at axial stretch lam is exactly
     tau^4 W_ps(s / tau) (plane-strain SVK energy of the wall at hole strain
@@ -414,10 +495,11 @@ def solve_row_nonlinear(cells, D, outer, nu):
     lin = solve_row(cells, D, outer, nu)
     s0 = 1e-3
     Wn = nonlinear_energy(cells, D, outer, nu, (-s0,) + S_FIT_NEG)
-    Wp = nonlinear_energy(cells, D, outer, nu, (s0,) + S_FIT_POS)
+    mom = []
+    Wp = nonlinear_energy(cells, D, outer, nu, (s0,) + S_FIT_POS, moments=mom)
     s_all = np.array(S_FIT_NEG + S_FIT_POS)
     Wall = np.concatenate([Wn[1:], Wp[1:]])
-    out = np.zeros((len(cells), 7))
+    out = np.zeros((len(cells), 11))
     for i in range(len(cells)):
         c0 = 0.5 * (Wn[0, i] + Wp[0, i]) / s0 ** 2      # 1/2 k11 of the Q4 mesh
         r = Wall[:, i] / (c0 * s_all ** 2) - 1.0
@@ -426,7 +508,19 @@ def solve_row_nonlinear(cells, D, outer, nu):
             raise RuntimeError(f"wall_modes: nonlinear wall solve of row {cells} failed")
         V = np.stack([s_all, s_all ** 2, s_all ** 3], 1)
         c, *_ = np.linalg.lstsq(V[ok], r[ok], rcond=None)
-        out[i] = (lin[i, 0], lin[i, 2], c[0], c[1], c[2], lin[i, 5], lin[i, 6])
+        out[i, :5] = (lin[i, 0], lin[i, 2], c[0], c[1], c[2])
+        out[i, 5:] = lin[i, 5:]
+    # lever-arm terms: the linear per-hole coefficients scaled by the nonlinear secant
+    # of the collective field at S_STAR (measured on the 16 / 17 mm pair at s = 0.3:
+    # column widths 1.0985 / 1.1223 nonlinear, FEM 1.103 / 1.126; the linear mode
+    # gives a centre spacing ~2 % short)
+    k = (s0,) + S_FIT_POS
+    j = k.index(S_STAR)
+    if np.all(np.isfinite(Wp[j])):
+        for t in range(3):
+            lin_coll = lin[:, 5 + t].sum() * S_STAR
+            if abs(lin_coll) > 1e-12:
+                out[:, 5 + t] *= mom[j][t] / lin_coll
     return out
 
 

@@ -35,28 +35,30 @@ ROM_SUBSTEPS = 24
 
 #: (case, protocol, quantity) -> measured relative error of the ROM (at the time of
 #: writing; see experiments/rom_vs_fem.py for the table and what would close the gap)
-#: Why (measured, see experiments/rom_vs_fem.py and the issue note): the wall of a row
-#: is one collective in-plane mode (every hole under the same pressure), so when two
-#: neighbouring cores push unequally the shared wall's shift, the column widths (FEM
-#: 1.103 / 1.126 laterally, the mode gives 1.110 / 1.065) and the row's elongation
-#: (interior strain ROM 12.27 %, FEM ~11.4 %) are off; the ROM's interior curvature is
-#: then ~8 % high and its end zones (fitted on single columns) add the rest. Curling
-#: (frustum cores, eccentric in y) is a further ~50 % high. Per-cell wall modes with
-#: their coupling stiffness are what would close it.
+#: Why (measured; experiments/rom_vs_fem.py prints the table, the issue note has it):
+#: the section law itself is close (long-block interior rotation within 2.4 %,
+#: test_interior_rotation_matches_long_block_fem), the misses are the ends. The FEM's
+#: bending angle is the least-squares plane of the whole top face, which carries the
+#: gels' free-top bulge (2.5 mm above the wall top at pH 8, 0.15 mm after unloading:
+#: the frame's own top tilt barely changes on unloading, the face's drops by 0.4 deg);
+#: the ROM's end-zone model (two constants fitted on single columns) gets that bulge's
+#: tilt within ~0.1 deg on two-column blocks and not at all on the eccentric curling
+#: cores. The stubby 2 x 4 block (length = width) is 13 % too stiff when glassy (3D
+#: clamp and shear-lag effects a rod does not have); the slender 1 x 8 column is within
+#: 0.3 % (rubbery) and 3.4 % (glassy). The two-column references are 3 mm meshes (finer
+#: ones do not converge), ~2 % short of converged by the long block's mesh trend.
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
-    ("B2x2", "table1", "angle"): 0.156,
-    ("B2x2", "unload", "angle"): 0.048,
-    ("B2x2", "unload", "tip"): 0.053,
-    ("B2x4", "table1", "angle"): 0.116,
-    ("B2x4", "unload", "tip"): 0.032,
-    ("B2x8", "table1", "angle"): 0.108,
-    ("B2x8", "table1", "tip"): 0.033,
-    ("B2x8", "unload", "angle"): 0.068,
-    ("B2x8", "unload", "tip"): 0.032,
-    ("B2x4t05", "table1", "angle"): 0.140,
-    ("C1x4d1", "table1", "angle"): 0.508,
-    ("C1x4d1", "unload", "angle"): 0.819,
-    ("stiffness", "B2x4", "ratio"): 0.115,
+    ("B2x2", "table1", "angle"): 0.092,
+    ("B2x2", "unload", "angle"): 0.103,
+    ("B2x2", "unload", "tip"): 0.049,
+    ("B2x4", "table1", "angle"): 0.050,
+    ("B2x4", "unload", "angle"): 0.071,
+    ("B2x8", "table1", "angle"): 0.040,
+    ("B2x4t05", "table1", "angle"): 0.079,
+    ("B2x4t05", "unload", "angle"): 0.074,
+    ("C1x4d1", "table1", "angle"): 0.646,
+    ("C1x4d1", "unload", "angle"): 0.768,
+    ("stiffness", "B2x4", "ratio"): 0.158,
 }
 
 needs_ref = pytest.mark.skipif(REF is None, reason=f"{REF_PATH} missing: run "
@@ -171,6 +173,48 @@ def test_long_column_strain_matches_periodic_fem():
     assert abs(strain - fine["strain"]) < 0.01 * fine["strain"] + spread, (strain, per)
 
 
+def _interior_rotation(reference_lever_arms=False):
+    """The ROM's interior rotation (deg/layer) of the 2 x 8 block (16 / 17 mm cores)
+    relaxed at pH 8, 360 K (as ``experiments.rom_vs_fem.long_block_interior_rom``)."""
+    from solver.rom import RomModel
+    sc = scenes.bending_block(2, 8, 1.0, gel=GEL, smp=REF["smp"])
+    m = RomModel(sc, equilibrium=True, section_law="compliant")
+    if reference_lever_arms:
+        m.pt_cc = m.pt_cc.copy()
+        m.pt_cc[:, 4:8] = 0.0     # lever arms at the reference positions (mu = 1)
+    for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
+        assert m.step(float(p), 360.0, 3600.0).ok
+    assert m.step(8.0, 360.0, 1e6).ok
+    return math.degrees(-m.curvature_per_mm()[0, 0, 8, 1] * sc.h_mm)
+
+
+@needs_ref
+def test_interior_rotation_matches_long_block_fem():
+    """Section law and lever arms without end effects: the rotation rate of the
+    sections in the middle of a long 2 x 16 block (16 / 17 mm cores, pH 8, 360 K) from
+    the FEM (finest mesh, corrected to 1.5 mm by the rollers cell's mesh trend) against
+    the ROM's interior rotation."""
+    lb = REF.get("long_block")
+    if not lb:
+        pytest.skip("no long-block reference")
+    rom = _interior_rotation()
+    fem = lb["rot_deg_per_layer_estimate"]
+    assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem)
+
+
+@needs_ref
+def test_lever_arms_follow_the_frame_lateral_stretch():
+    """The ROM's interior rotation is its reference-fibre curvature over the section's
+    lateral stretch; the FEM's long block shows that stretch (area-weighted least-squares
+    slope dx/dX of its sections): without it the ROM's rotation would be ~13 % high."""
+    lb = REF.get("long_block")
+    if not lb:
+        pytest.skip("no long-block reference")
+    fine = min(lb["runs"], key=lambda r: r["mesh_size_mm"])
+    k_ref = _interior_rotation(reference_lever_arms=True)
+    assert k_ref / _interior_rotation() == pytest.approx(fine["lateral_slope"], rel=0.01)
+
+
 # --------------------------------------------- consistency of the compliant law itself
 
 
@@ -191,7 +235,7 @@ def test_cell_point_tangent_is_derivative_and_table_matches_exact():
         def f(l, table=True):
             return gel_cell_point(l, 0.1, c[1], c[2], c[3], c[4], Et, C0, gp, i0, w[0], w[1],
                                   w[2], w[3], PI, PIv, table, xH, 0.35)
-        ok, s, gam, P, k, _ = f(lam)
+        ok, s, gam, P, k, _, _ = f(lam)
         assert ok
         h = 1e-6
         fd = (f(lam + h)[3] - f(lam - h)[3]) / (2 * h)
