@@ -80,6 +80,8 @@ QUICK_CASES = ("B1x2", "B2x2", "B2x4", "C1x4d1")
 #: meshes of the long 2 x 16 block whose interior measures the section law
 #: (``long_block_interior_fem``; the block converges at 3.0 mm and coarser)
 LONG_MESHES = (3.5, 3.0)
+#: ... and of the long curling column (``long_curl_interior_fem``)
+LONG_CURL_MESHES = (2.5, 2.0)
 #: stiffness cases -> lateral tip force (N): a slender column (beam theory applies) and
 #: a stubby 2 x 4 block (L = width: 3D end effects of the clamp and the load)
 STIFF = {"B1x8": 2.0, "B2x4": 5.0}
@@ -331,7 +333,14 @@ def periodic_block_rom(Lh=2, xi_t=1.0, pH=8.0, T_K=360.0, law="compliant"):
                 strain=float(seg[8] / m.sec.Le - 1.0))
 
 
-def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4):
+def long_curl_interior_fem(mesh_size_mm, Lv=16, xi_d=1.0, time_split=4):
+    """``long_block_interior_fem`` of a long curling column (``curling_block(Lv, xi_d,
+    Lh=1)``): the sections turn about x (toward -y); the measures are in y."""
+    return long_block_interior_fem(mesh_size_mm, Lh=1, Lv=Lv, xi_t=0.0, time_split=time_split,
+                                   xi_d=xi_d)
+
+
+def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4, xi_d=None):
     """Interior of a long bending block (the section law without end effects): the
     block ``bending_block(Lh, Lv, xi_t)`` through Table 1's actuation (steps 1-6, pH 8
     at 360 K, ``time_split`` sub-ramps per step), then, over the middle layers
@@ -346,7 +355,8 @@ def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4):
     * lateral_slope: the sections' area-weighted least-squares slope dx/dX."""
     from solver.fem.simulate import build_solver, scene_mesh
     t0 = time.perf_counter()
-    sc = scenes.bending_block(Lh, Lv, xi_t, gel=GEL, smp=SMP)
+    sc = (scenes.bending_block(Lh, Lv, xi_t, gel=GEL, smp=SMP) if xi_d is None else
+          scenes.curling_block(Lv, xi_d, Lh=Lh, xi_t_mm=xi_t, gel=GEL, smp=SMP))
     proto = split_protocol(Protocol(scenes.table1().steps[:6]), time_split, sc.ref_pH)
     mesh = scene_mesh(sc, mesh_size_mm)
     nz, zc = sc.n_zones, sc.zone_of_cell()
@@ -359,7 +369,7 @@ def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4):
             return dict(converged=False, message=s.message, mesh_size_mm=mesh_size_mm)
     out = interior_metrics(sc, mesh, sol.deformed_nodes())
     out.update(converged=True, mesh_size_mm=mesh_size_mm, n_dofs=3 * mesh.n_nodes, Lh=Lh,
-               Lv=Lv, xi_t=xi_t, wall_time_s=time.perf_counter() - t0)
+               Lv=Lv, xi_t=xi_t, xi_d=xi_d, wall_time_s=time.perf_counter() - t0)
     return out
 
 
@@ -369,15 +379,16 @@ def interior_metrics(sc, mesh, x):
     X = mesh.nodes
     Lv = sc.Lv
     h, L, Xc = sc.h_mm, sc.length_mm, 0.5 * (sc.Lh - 1) * sc.D_mm
+    ax = 1 if sc.kind == "curling" else 0       # the bending direction (y for curling)
     js = [j for j in range(Lv + 1) if 0.3 * L - 1e-9 <= j * h <= 0.7 * L + 1e-9]
     ang, fits, slopes = [], [], []
     for j in js:
         q = _face_quads(mesh, j * h)
         nodes, w = plane_weights(X, q)
         _, n = section_centroid(x, (nodes, w, q))
-        ang.append(math.degrees(math.atan2(n[0], n[2])))
-        d = X[nodes, 0] - (w * X[nodes, 0]).sum() / w.sum()
-        e = x[nodes, 0] - (w * x[nodes, 0]).sum() / w.sum()
+        ang.append(math.degrees(math.atan2(n[ax], n[2])))
+        d = X[nodes, ax] - (w * X[nodes, ax]).sum() / w.sum()
+        e = x[nodes, ax] - (w * x[nodes, ax]).sum() / w.sum()
         slopes.append(float((w * d * e).sum() / (w * d * d).sum()))
     key = {(round(a, 6), round(b, 6)): i for i, (a, b) in enumerate(X[:, :2])}
     for j0, j1 in zip(js[:-1], js[1:]):
@@ -388,12 +399,30 @@ def interior_metrics(sc, mesh, x):
                        if (round(X[i, 0], 6), round(X[i, 1], 6)) in hi])
         e = np.linalg.norm(x[pr[:, 1]] - x[pr[:, 0]], axis=1) / h - 1.0
         A = np.column_stack([np.ones(len(pr)), X[pr[:, 0], 0] - Xc, X[pr[:, 0], 1]])
-        fits.append(np.linalg.lstsq(A, e, rcond=None)[0][:2])
+        c = np.linalg.lstsq(A, e, rcond=None)[0]
+        fits.append((c[0], c[1 + ax]))
     rate = -np.polyfit(np.array(js) * h, ang, 1)[0]          # deg per mm, turning to -x
     fits = np.array(fits)
     return dict(rot_deg_per_layer=float(rate * h),
                 kappa_ref_per_mm=float(fits[:, 1].mean()), strain=float(fits[:, 0].mean()),
                 lateral_slope=float(np.mean(slopes)))
+
+
+def long_curl_interior_rom(Lv=16, xi_d=1.0, law="compliant", elements_per_unit=4):
+    """The ROM's interior rotation (deg/layer, chords of units 7 and 8 of 16) of the
+    long curling column at pH 8, 360 K."""
+    from solver.rom import RomModel
+    sc = scenes.curling_block(Lv, xi_d, Lh=1, xi_t_mm=0.0, gel=GEL, smp=SMP)
+    m = RomModel(sc, equilibrium=True, section_law=law, elements_per_unit=elements_per_unit)
+    for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
+        m.step(float(p), 360.0, 3600.0)
+    X = m.node_positions_mm()[0, 0]
+    d = np.diff(X, axis=0)
+    ang = np.degrees(np.arctan2(d[:, 1], d[:, 2]))
+    e = elements_per_unit
+    j = Lv // 2
+    return dict(rot_deg_per_layer=float(-(ang[j * e:(j + 1) * e].mean()
+                                          - ang[(j - 1) * e:j * e].mean())))
 
 
 def long_block_interior_rom(Lh=2, xi_t=1.0, law="compliant"):
@@ -629,8 +658,11 @@ def long_block_reference(cache):
     corr = None
     if fine["mesh_size_mm"] in per and 1.5 in per:
         corr = per[1.5]["curvature_per_mm"] / per[fine["mesh_size_mm"]]["curvature_per_mm"]
+    curl = [cache[f"longC1x16@{h:g}"] for h in LONG_CURL_MESHES
+            if f"longC1x16@{h:g}" in cache]
     return {"runs": runs, "mesh_correction": corr,
-            "rot_deg_per_layer_estimate": fine["rot_deg_per_layer"] * (corr or 1.0)}
+            "rot_deg_per_layer_estimate": fine["rot_deg_per_layer"] * (corr or 1.0),
+            "curl_runs": curl}
 
 
 def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_block=None,
@@ -736,6 +768,12 @@ def main(argv=None):
         if key not in cache:
             print(f"FEM {key} ...", flush=True)
             cache[key] = long_block_interior_fem(h)
+            fem_cache_path(args).write_text(json.dumps(cache, indent=1))
+    for h in LONG_CURL_MESHES:
+        key = f"longC1x16@{h:g}"
+        if key not in cache:
+            print(f"FEM {key} ...", flush=True)
+            cache[key] = long_curl_interior_fem(h)
             fem_cache_path(args).write_text(json.dumps(cache, indent=1))
     if args.fem_only:
         return

@@ -203,6 +203,33 @@ def test_interior_rotation_matches_long_block_fem():
 
 
 @needs_ref
+@pytest.mark.xfail(strict=True, reason="ROM interior rotation of the curling column 0.41 "
+                   "deg/layer, 16 % below the FEM's 0.489 at 2 mm (0.472 at 2.5 mm: the FEM "
+                   "itself still moves 3.5 % there); the lever arms agree (1.188 vs 1.183), "
+                   "the reference-fibre curvature does not (measured)")
+def test_curling_interior_rotation_matches_long_column_fem():
+    """The same for a long curling column (asymmetric frustum cores, turning toward -y):
+    the ROM (4 elements per unit, chords of the middle units) against the FEM's finest
+    long-column run."""
+    lb = REF.get("long_block") or {}
+    runs = lb.get("curl_runs")
+    if not runs:
+        pytest.skip("no long curling-column reference")
+    from solver.rom import RomModel
+    fine = min(runs, key=lambda r: r["mesh_size_mm"])
+    sc = scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL, smp=REF["smp"])
+    m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
+    for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
+        assert m.step(float(p), 360.0, 3600.0).ok
+    X = m.node_positions_mm()[0, 0]
+    d = np.diff(X, axis=0)
+    ang = np.degrees(np.arctan2(d[:, 1], d[:, 2]))
+    rom = -(ang[32:36].mean() - ang[28:32].mean())
+    assert abs(rom - fine["rot_deg_per_layer"]) < ANGLE_TOL * fine["rot_deg_per_layer"], (
+        rom, fine["rot_deg_per_layer"])
+
+
+@needs_ref
 def test_lever_arms_follow_the_frame_lateral_stretch():
     """The ROM's interior rotation is its reference-fibre curvature over the section's
     lateral stretch; the FEM's long block shows that stretch (area-weighted least-squares
