@@ -194,6 +194,29 @@ def stiffness_protocol(T_K, F_N, axis=0):
     return Protocol((Step(pH=2.0, T_K=T_K, duration_s=3600.0, tip_force_N=tuple(f)),))
 
 
+def _rollers_cell(sc, mesh_size_mm, T_K):
+    """One layer of ``sc`` on rollers: u_z prescribed on the base ("bot", 0) and the top
+    ("top"), in-plane rigid modes pinned at two base corners (statically determinate)."""
+    from solver.fem.materials import GelAdapter, SMPAdapter
+    from solver.fem.simulate import scene_mesh
+    from solver.fem.solver import FEMSolver
+    from solver.materials.smp_params import get_smp_preset
+    mesh = scene_mesh(sc, mesh_size_mm)
+    mats = {0: GelAdapter(sc.gel, ref_pH=sc.ref_pH),
+            1: SMPAdapter.from_params(get_smp_preset(sc.smp))}
+    sol = FEMSolver.from_mesh(mesh, mats, T0=T_K)
+    X = mesh.nodes
+    b = np.asarray(mesh.bottom)
+    sol.add_dirichlet("bot", b, components=(2,))
+    sol.add_dirichlet("top", mesh.top, components=(2,))
+    xmin, xmax, ymin = X[b, 0].min(), X[b, 0].max(), X[b, 1].min()
+    ca = b[np.argmin(np.hypot(X[b, 0] - xmin, X[b, 1] - ymin))]
+    cb = b[np.argmin(np.hypot(X[b, 0] - xmax, X[b, 1] - ymin))]
+    sol.add_dirichlet("pin", [ca], components=(0, 1))
+    sol.add_dirichlet("pin2", [cb], components=(1,))
+    return mesh, sol
+
+
 def periodic_column_fem(mesh_size_mm, d_mm=16.0, pH=8.0, T_K=360.0, strains=(0.10, 0.11, 0.12)):
     """Axial strain of an infinitely long column of identical cells (no end effects).
 
@@ -204,28 +227,13 @@ def periodic_column_fem(mesh_size_mm, d_mm=16.0, pH=8.0, T_K=360.0, strains=(0.1
     6 ramped 1 h steps at T, then a 1e6 s hold (the SMP fully relaxed); the axial
     reaction N(eps) at a few prescribed strains, its zero by quadratic interpolation.
     Also the gel/wall interface's area stretch mu = sqrt(A / A0) at mid-height."""
-    from solver.fem.materials import GelAdapter, SMPAdapter
-    from solver.fem.simulate import scene_mesh
-    from solver.fem.solver import FEMSolver
-    from solver.materials.smp_params import get_smp_preset
     sc = scenes.bending_block(1, 1, 0.0, d0_mm=d_mm, gel=GEL, smp=SMP)
     H = sc.h_mm
     Ns, mus = [], []
     t0 = time.perf_counter()
     for eps in strains:
-        mesh = scene_mesh(sc, mesh_size_mm)
-        mats = {0: GelAdapter(sc.gel, ref_pH=sc.ref_pH),
-                1: SMPAdapter.from_params(get_smp_preset(sc.smp))}
-        sol = FEMSolver.from_mesh(mesh, mats, T0=T_K)
+        mesh, sol = _rollers_cell(sc, mesh_size_mm, T_K)
         X = mesh.nodes
-        b = np.asarray(mesh.bottom)
-        sol.add_dirichlet("bot", b, components=(2,))
-        sol.add_dirichlet("top", mesh.top, components=(2,))
-        xmin, xmax, ymin = X[b, 0].min(), X[b, 0].max(), X[b, 1].min()
-        ca = b[np.argmin(np.hypot(X[b, 0] - xmin, X[b, 1] - ymin))]
-        cb = b[np.argmin(np.hypot(X[b, 0] - xmax, X[b, 1] - ymin))]
-        sol.add_dirichlet("pin", [ca], components=(0, 1))
-        sol.add_dirichlet("pin2", [cb], components=(1,))
         pHs = np.linspace(sc.ref_pH, pH, 7)[1:]
         for k, p in enumerate(pHs):
             st = sol.solve_step(pH=float(p), T=T_K, dt=3600.0,
@@ -266,28 +274,13 @@ def periodic_block_fem(mesh_size_mm, Lh=2, xi_t=1.0, pH=8.0, T_K=360.0):
     deg/layer, strain 11.86 %; the interior (z 50-130 mm) of the finite 2 x 16 block
     0.329 deg/layer, 11.11 %. Kept as the diagnostic that found it; the test reference
     does not use it."""
-    from solver.fem.materials import GelAdapter, SMPAdapter
-    from solver.fem.simulate import scene_mesh
-    from solver.fem.solver import FEMSolver
-    from solver.materials.smp_params import get_smp_preset
     sc = scenes.bending_block(Lh, 1, xi_t, gel=GEL, smp=SMP)
     H = sc.h_mm
     t0 = time.perf_counter()
 
     def run(a, b):
-        mesh = scene_mesh(sc, mesh_size_mm)
-        mats = {0: GelAdapter(sc.gel, ref_pH=sc.ref_pH),
-                1: SMPAdapter.from_params(get_smp_preset(sc.smp))}
-        sol = FEMSolver.from_mesh(mesh, mats, T0=T_K)
+        mesh, sol = _rollers_cell(sc, mesh_size_mm, T_K)
         X = mesh.nodes
-        bt = np.asarray(mesh.bottom)
-        sol.add_dirichlet("bot", bt, components=(2,))
-        sol.add_dirichlet("top", mesh.top, components=(2,))
-        xmin, xmax, ymin = X[bt, 0].min(), X[bt, 0].max(), X[bt, 1].min()
-        ca = bt[np.argmin(np.hypot(X[bt, 0] - xmin, X[bt, 1] - ymin))]
-        cb = bt[np.argmin(np.hypot(X[bt, 0] - xmax, X[bt, 1] - ymin))]
-        sol.add_dirichlet("pin", [ca], components=(0, 1))
-        sol.add_dirichlet("pin2", [cb], components=(1,))
         dofs = sol.dirichlet["top"][0]
         xt = X[dofs // 3, 0] - 0.5 * (Lh - 1) * sc.D_mm
         pHs = np.linspace(sc.ref_pH, pH, 7)[1:]
@@ -763,18 +756,14 @@ def main(argv=None):
                 cache[key] = fun(h)
                 fem_cache_path(args).write_text(json.dumps(cache, indent=1))
                 print(f"  -> {cache[key]}", flush=True)
-    for h in LONG_MESHES:
-        key = f"long2x16@{h:g}"
-        if key not in cache:
-            print(f"FEM {key} ...", flush=True)
-            cache[key] = long_block_interior_fem(h)
-            fem_cache_path(args).write_text(json.dumps(cache, indent=1))
-    for h in LONG_CURL_MESHES:
-        key = f"longC1x16@{h:g}"
-        if key not in cache:
-            print(f"FEM {key} ...", flush=True)
-            cache[key] = long_curl_interior_fem(h)
-            fem_cache_path(args).write_text(json.dumps(cache, indent=1))
+    for name, fun, ms in (("long2x16", long_block_interior_fem, LONG_MESHES),
+                          ("longC1x16", long_curl_interior_fem, LONG_CURL_MESHES)):
+        for h in ms:
+            key = f"{name}@{h:g}"
+            if key not in cache:
+                print(f"FEM {key} ...", flush=True)
+                cache[key] = fun(h)
+                fem_cache_path(args).write_text(json.dumps(cache, indent=1))
     if args.fem_only:
         return
     tab = build_tables(cache, cases, meshes, args.quick)

@@ -261,6 +261,15 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
             Pll - Psl * Psl / Pss, -Psl / Pss, Pll)
 
 
+@njit(cache=True, inline="always")
+def _core_mean_mode(k00, k0x, k0y, kxx, kxy, kyy, W, Sx, Sy, dP):
+    """Section tangent minus a core's rank-one mean mode: dP / W (sum w v)(sum w v)^T,
+    v = (1, y, -x) in the (eps, Kx, Ky) order of the sums, dP = P_fix - P_cond."""
+    c = dP / W
+    return (k00 - c * W * W, k0x - c * W * Sy, k0y + c * W * Sx, kxx - c * Sy * Sy,
+            kxy + c * Sy * Sx, kyy - c * Sx * Sx)
+
+
 @njit(cache=True)
 def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
                 E_inf, nu, decay, gE, Et, e_old, h_old, e_new, h_new,
@@ -348,13 +357,9 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     # a new core: its gel points (contiguous, same cell) share one
                     # lateral state, solved at their mean stretch (module doc, "Cores")
                     if grp_W > 0.0:
-                        cc_ = (grp_Pfix - grp_Pcond) / grp_W
-                        k00 -= cc_ * grp_W * grp_W
-                        k0x -= cc_ * grp_W * grp_Sy
-                        k0y += cc_ * grp_W * grp_Sx
-                        kxx -= cc_ * grp_Sy * grp_Sy
-                        kxy += cc_ * grp_Sy * grp_Sx
-                        kyy -= cc_ * grp_Sx * grp_Sx
+                        k00, k0x, k0y, kxx, kxy, kyy = _core_mean_mode(
+                            k00, k0x, k0y, kxx, kxy, kyy, grp_W, grp_Sx, grp_Sy,
+                            grp_Pfix - grp_Pcond)
                     grp_end = p
                     grp_W = 0.0
                     grp_Sx = 0.0
@@ -418,13 +423,8 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
             kxy -= k * x * y
             kyy += k * x * x
         if grp_W > 0.0:
-            cc_ = (grp_Pfix - grp_Pcond) / grp_W
-            k00 -= cc_ * grp_W * grp_W
-            k0x -= cc_ * grp_W * grp_Sy
-            k0y += cc_ * grp_W * grp_Sx
-            kxx -= cc_ * grp_Sy * grp_Sy
-            kxy += cc_ * grp_Sy * grp_Sx
-            kyy -= cc_ * grp_Sx * grp_Sx
+            k00, k0x, k0y, kxx, kxy, kyy = _core_mean_mode(
+                k00, k0x, k0y, kxx, kxy, kyy, grp_W, grp_Sx, grp_Sy, grp_Pfix - grp_Pcond)
         for i in range(6):
             res[g, i] = 0.0
             for j in range(6):
