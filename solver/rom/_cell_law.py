@@ -75,7 +75,8 @@ from numba import njit
 
 from ..materials._donnan import osmotic_pressure
 from ._gel_fiber import (GP_CHI, GP_F, GP_G, GP_IDV, GP_ILAM0, GP_ILAM03, GP_K, GP_KTV,
-                         GP_LNLAM03, GP_NV, GP_V0, GP_DV, GP_XPLUS)
+                         GP_LNLAM03, GP_NV, GP_V0, GP_DV, GP_XPLUS, hermite_rows)
+from ._section import write_section
 
 #: local Newton: tolerance on the lateral amplitude s (the last step is applied to the
 #: results to first order, so their error is ~S_TOL^2), iteration cap, step cap
@@ -116,43 +117,8 @@ def _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp):
     """Pi (MPa) and dPi/dv at v = ln(J / lam0^3): table or exact kernel."""
     t = (v - v0) * idv
     if use_table and t >= 0.0 and t < PI.shape[1] - 1:
-        j = int(t)
-        r = t - j
-        r2 = r * r
-        r3 = r2 * r
-        h00 = 2.0 * r3 - 3.0 * r2 + 1.0
-        h10 = (r3 - 2.0 * r2 + r) * dv
-        h01 = 1.0 - h00
-        h11 = (r3 - r2) * dv
-        d00 = (6.0 * r2 - 6.0 * r) * idv
-        d10 = 3.0 * r2 - 4.0 * r + 1.0
-        d11 = 3.0 * r2 - 2.0 * r
-        # straight-line sum over the 4 pH rows (ph_weights keeps i0 + 3 in range)
-        a0 = PI[i0, j]
-        a1 = PIv[i0, j]
-        b0 = PI[i0, j + 1]
-        b1 = PIv[i0, j + 1]
-        p = w0 * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
-        dp = w0 * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
-        a0 = PI[i0 + 1, j]
-        a1 = PIv[i0 + 1, j]
-        b0 = PI[i0 + 1, j + 1]
-        b1 = PIv[i0 + 1, j + 1]
-        p += w1 * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
-        dp += w1 * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
-        a0 = PI[i0 + 2, j]
-        a1 = PIv[i0 + 2, j]
-        b0 = PI[i0 + 2, j + 1]
-        b1 = PIv[i0 + 2, j + 1]
-        p += w2 * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
-        dp += w2 * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
-        a0 = PI[i0 + 3, j]
-        a1 = PIv[i0 + 3, j]
-        b0 = PI[i0 + 3, j + 1]
-        b1 = PIv[i0 + 3, j + 1]
-        p += w3 * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
-        dp += w3 * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
-        return p, dp
+        # ph_weights keeps i0 + 3 in range
+        return hermite_rows(PI, PIv, i0, w0, w1, w2, w3, t, dv, idv)
     J = math.exp(gp[GP_LNLAM03] + v)
     p, dpJ = osmotic_pressure(J, xH, gp[GP_XPLUS] + xH, gp[GP_NV], gp[GP_CHI], gp[GP_F],
                               gp[GP_K])
@@ -425,42 +391,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         if grp_W > 0.0:
             k00, k0x, k0y, kxx, kxy, kyy = _core_mean_mode(
                 k00, k0x, k0y, kxx, kxy, kyy, grp_W, grp_Sx, grp_Sy, grp_Pfix - grp_Pcond)
-        for i in range(6):
-            res[g, i] = 0.0
-            for j in range(6):
-                C[g, i, j] = 0.0
-        res[g, 2] = N
-        res[g, 3] = Mx
-        res[g, 4] = My
-        C[g, 2, 2] = k00
-        C[g, 2, 3] = k0x
-        C[g, 3, 2] = k0x
-        C[g, 2, 4] = k0y
-        C[g, 4, 2] = k0y
-        C[g, 3, 3] = kxx
-        C[g, 3, 4] = kxy
-        C[g, 4, 3] = kxy
-        C[g, 4, 4] = kyy
-        g_new[g, 0] = st[g, 0]
-        g_new[g, 1] = st[g, 1]
-        g_new[g, 2] = st[g, 5]
-        for q in range(sh_off[g], sh_off[g + 1]):
-            z = cell_zone[sh_cell[q]]
-            for m in range(3):
-                sidx = m if m < 2 else 5
-                gm = st[g, sidx]
-                t = E_inf * gm
-                dg = gm - g_old[g, m]
-                for b in range(nb):
-                    hb = decay[z, b] * hs_old[q, m, b] + gE[z, b] * dg
-                    hs_new[q, m, b] = hb
-                    t += hb
-                if m < 2:
-                    A = sh_As[q] * Gfac
-                    Ag = sh_Ag[q] * Ggel
-                else:
-                    A = sh_Jw[q] * Gfac
-                    Ag = sh_Jg[q] * Ggel
-                res[g, sidx] += A * t + Ag * gm
-                C[g, sidx, sidx] += A * Et[z] + Ag
+        write_section(g, N, Mx, My, k00, k0x, k0y, kxx, kxy, kyy, st, E_inf, decay, gE, Et,
+                      sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, cell_zone, Gfac, Ggel,
+                      g_old, g_new, hs_old, hs_new, res, C)
     return nbad

@@ -145,35 +145,45 @@ def ph_weights(pH, pH0, dpH, n_pH, w):
     return i0
 
 
+@njit(cache=True, inline="always")
+def hermite_rows(T, Td, i0, w0, w1, w2, w3, t, step, istep):
+    """Table lookup shared by the gel laws: cubic Hermite along a row (T values, Td their
+    derivatives, nodes ``step`` apart; t the index coordinate, 0 <= t < ncols - 1) times
+    the 4-point Lagrange weights (w0..w3) over rows i0..i0+3. Returns (value, derivative
+    along the row). Rows with a zero weight are skipped."""
+    j = int(t)
+    r = t - j
+    r2 = r * r
+    r3 = r2 * r
+    h00 = 2.0 * r3 - 3.0 * r2 + 1.0
+    h10 = (r3 - 2.0 * r2 + r) * step
+    h01 = 1.0 - h00
+    h11 = (r3 - r2) * step
+    d00 = (6.0 * r2 - 6.0 * r) * istep
+    d10 = 3.0 * r2 - 4.0 * r + 1.0
+    d11 = 3.0 * r2 - 2.0 * r
+    val = 0.0
+    der = 0.0
+    for m in range(4):
+        wm = w0 if m == 0 else (w1 if m == 1 else (w2 if m == 2 else w3))
+        if wm != 0.0:
+            i = i0 + m
+            a0 = T[i, j]
+            a1 = Td[i, j]
+            b0 = T[i, j + 1]
+            b1 = Td[i, j + 1]
+            val += wm * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
+            der += wm * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
+    return val, der
+
+
 @njit(cache=True)
 def stress_table(lam, i0, w, lam_lo, idl, dlam, S, Sl):
     """(s, ds/dlam, inside) from the table; inside False when lam is off the table."""
     t = (lam - lam_lo) * idl
     if not (t >= 0.0 and t < S.shape[1] - 1):
         return 0.0, 0.0, False
-    j = int(t)
-    r = t - j
-    r2 = r * r
-    r3 = r2 * r
-    h00 = 2.0 * r3 - 3.0 * r2 + 1.0
-    h10 = (r3 - 2.0 * r2 + r) * dlam
-    h01 = 1.0 - h00
-    h11 = (r3 - r2) * dlam
-    d00 = (6.0 * r2 - 6.0 * r) * idl
-    d10 = 3.0 * r2 - 4.0 * r + 1.0
-    d11 = 3.0 * r2 - 2.0 * r
-    val = 0.0
-    der = 0.0
-    for m in range(4):
-        wm = w[m]
-        if wm != 0.0:
-            i = i0 + m
-            a0 = S[i, j]
-            a1 = Sl[i, j]
-            b0 = S[i, j + 1]
-            b1 = Sl[i, j + 1]
-            val += wm * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
-            der += wm * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
+    val, der = hermite_rows(S, Sl, i0, w[0], w[1], w[2], w[3], t, dlam, idl)
     return val, der, True
 
 

@@ -30,7 +30,8 @@ from numba import njit
 
 from ..materials._smp_kernels import g_factor, log10_shift
 from ..materials.gel_params import MOLAR_TO_X
-from ._gel_fiber import GP_DL, GP_DPH, GP_IDL, GP_L0, GP_PH0, gel_exact_stress, ph_weights
+from ._gel_fiber import (GP_DL, GP_DPH, GP_IDL, GP_L0, GP_PH0, gel_exact_stress, hermite_rows,
+                         ph_weights)
 
 # SMP parameter pack layout
 SP_EINF, SP_TG, SP_C1, SP_C2, SP_NU = 0, 1, 2, 3, 4
@@ -85,6 +86,55 @@ def cell_gel_weights(pH_cell, gp, n_pH, i0, w, xH):
     for c in range(pH_cell.shape[0]):
         i0[c] = ph_weights(pH_cell[c], gp[GP_PH0], gp[GP_DPH], n_pH, w[c])
         xH[c] = MOLAR_TO_X * 10.0 ** (-pH_cell[c])
+
+
+@njit(cache=True, inline="always")
+def write_section(g, N, Mx, My, k00, k0x, k0y, kxx, kxy, kyy, st, E_inf, decay, gE, Et,
+                  sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, cell_zone, Gfac, Ggel,
+                  g_old, g_new, hs_old, hs_new, res, C):
+    """Element g's resultants and tangent from its fibre sums (N, Mx, My and the
+    symmetric (eps, Kx, Ky) block), plus the shear (Gx, Gy) and torsion (Kz) terms of
+    the wall (Prony, history hs) and gel: components 0, 1, 2 of the shear state. Shared
+    by both section laws (inlined: no array-call overhead in the assembly loop)."""
+    nb = decay.shape[1]
+    for i in range(6):
+        res[g, i] = 0.0
+        for j in range(6):
+            C[g, i, j] = 0.0
+    res[g, 2] = N
+    res[g, 3] = Mx
+    res[g, 4] = My
+    C[g, 2, 2] = k00
+    C[g, 2, 3] = k0x
+    C[g, 3, 2] = k0x
+    C[g, 2, 4] = k0y
+    C[g, 4, 2] = k0y
+    C[g, 3, 3] = kxx
+    C[g, 3, 4] = kxy
+    C[g, 4, 3] = kxy
+    C[g, 4, 4] = kyy
+    g_new[g, 0] = st[g, 0]
+    g_new[g, 1] = st[g, 1]
+    g_new[g, 2] = st[g, 5]
+    for q in range(sh_off[g], sh_off[g + 1]):
+        z = cell_zone[sh_cell[q]]
+        for m in range(3):
+            sidx = m if m < 2 else 5
+            gm = st[g, sidx]
+            t = E_inf * gm
+            dg = gm - g_old[g, m]
+            for b in range(nb):
+                hb = decay[z, b] * hs_old[q, m, b] + gE[z, b] * dg
+                hs_new[q, m, b] = hb
+                t += hb
+            if m < 2:
+                A = sh_As[q] * Gfac
+                Ag = sh_Ag[q] * Ggel
+            else:
+                A = sh_Jw[q] * Gfac
+                Ag = sh_Jg[q] * Ggel
+            res[g, sidx] += A * t + Ag * gm
+            C[g, sidx, sidx] += A * Et[z] + Ag
 
 
 @njit(cache=True)
@@ -148,30 +198,8 @@ def sections(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
                 ok = False
                 t = (lam - lam_lo) * idl
                 if use_table and t >= 0.0 and t < n_l - 1:
-                    j = int(t)
-                    r = t - j
-                    r2 = r * r
-                    r3 = r2 * r
-                    h00 = 2.0 * r3 - 3.0 * r2 + 1.0
-                    h10 = (r3 - 2.0 * r2 + r) * dlam
-                    h01 = 1.0 - h00
-                    h11 = (r3 - r2) * dlam
-                    d00 = (6.0 * r2 - 6.0 * r) * idl
-                    d10 = 3.0 * r2 - 4.0 * r + 1.0
-                    d11 = 3.0 * r2 - 2.0 * r
-                    sg = 0.0
-                    dsg = 0.0
-                    i0 = gi0[c]
-                    for m in range(4):
-                        wm = gw[c, m]
-                        if wm != 0.0:
-                            i = i0 + m
-                            a0 = P[i, j]
-                            a1 = Pu[i, j]
-                            b0 = P[i, j + 1]
-                            b1 = Pu[i, j + 1]
-                            sg += wm * (h00 * a0 + h10 * a1 + h01 * b0 + h11 * b1)
-                            dsg += wm * (d00 * (a0 - b0) + d10 * a1 + d11 * b1)
+                    sg, dsg = hermite_rows(P, Pu, gi0[c], gw[c, 0], gw[c, 1], gw[c, 2],
+                                           gw[c, 3], t, dlam, idl)
                     ok = True
                 if not ok:
                     sg, dsg, bad = gel_exact_stress(lam, gp, gxH[c])
@@ -189,43 +217,7 @@ def sections(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
             kxx += k * y * y
             kxy -= k * x * y
             kyy += k * x * x
-        for i in range(6):
-            res[g, i] = 0.0
-            for j in range(6):
-                C[g, i, j] = 0.0
-        res[g, 2] = N
-        res[g, 3] = Mx
-        res[g, 4] = My
-        C[g, 2, 2] = k00
-        C[g, 2, 3] = k0x
-        C[g, 3, 2] = k0x
-        C[g, 2, 4] = k0y
-        C[g, 4, 2] = k0y
-        C[g, 3, 3] = kxx
-        C[g, 3, 4] = kxy
-        C[g, 4, 3] = kxy
-        C[g, 4, 4] = kyy
-        # shear (Gx, Gy) and torsion (Kz): components 0, 1, 2 of the shear state
-        g_new[g, 0] = st[g, 0]
-        g_new[g, 1] = st[g, 1]
-        g_new[g, 2] = st[g, 5]
-        for q in range(sh_off[g], sh_off[g + 1]):
-            z = cell_zone[sh_cell[q]]
-            for m in range(3):
-                sidx = m if m < 2 else 5
-                gm = st[g, sidx]
-                t = E_inf * gm
-                dg = gm - g_old[g, m]
-                for b in range(nb):
-                    hb = decay[z, b] * hs_old[q, m, b] + gE[z, b] * dg
-                    hs_new[q, m, b] = hb
-                    t += hb
-                if m < 2:
-                    A = sh_As[q] * Gfac
-                    Ag = sh_Ag[q] * Ggel
-                else:
-                    A = sh_Jw[q] * Gfac
-                    Ag = sh_Jg[q] * Ggel
-                res[g, sidx] += A * t + Ag * gm
-                C[g, sidx, sidx] += A * Et[z] + Ag
+        write_section(g, N, Mx, My, k00, k0x, k0y, kxx, kxy, kyy, st, E_inf, decay, gE, Et,
+                      sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, cell_zone, Gfac, Ggel,
+                      g_old, g_new, hs_old, hs_new, res, C)
     return nbad

@@ -49,10 +49,9 @@ def _outer_points(N, outer, D):
 
 
 def _row_mesh(cells, D, outer, N, n_r):
-    """Nodes (n, 2), quads (m, 4), cell id per quad, hole node loops per cell (the outer
-    boundary loops of the cells are left in ``_row_mesh.outer_loops``)."""
+    """Nodes (n, 2), quads (m, 4), cell id per quad, hole node loops per cell."""
     po = _outer_points(N, outer, D)
-    xs, quads, qcell, loops, outs = [], [], [], [], []
+    xs, quads, qcell, loops = [], [], [], []
     off = 0
     for i, (d, ox, oy) in enumerate(cells):
         cx = i * D
@@ -71,7 +70,6 @@ def _row_mesh(cells, D, outer, N, n_r):
             quads.append(np.column_stack([a + k, a + N + k, a + N + kp, a + kp]))
         qcell.append(np.full(n_r * N, i))
         loops.append(off + k)
-        outs.append(off + n_r * N + k)
         off += (n_r + 1) * N
     X = np.concatenate(xs)
     Q = np.concatenate(quads)
@@ -80,7 +78,6 @@ def _row_mesh(cells, D, outer, N, n_r):
     _, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
     inv = inv.reshape(-1)
     X = X[first]
-    _row_mesh.outer_loops = [inv[lp] for lp in outs]
     return X, inv[Q], np.concatenate(qcell), [inv[lp] for lp in loops]
 
 
@@ -161,6 +158,16 @@ def _loop_normals(X, loop):
     return n
 
 
+def _hole_load(X, loop, n):
+    """Nodal forces (2 n,) of a unit pressure on one hole (edge forces split to its ends)."""
+    f = np.zeros(2 * n)
+    nl = _loop_normals(X, loop)
+    for k, (i, j) in enumerate(zip(loop, np.roll(loop, -1))):
+        f[2 * i:2 * i + 2] += 0.5 * nl[k]
+        f[2 * j:2 * j + 2] += 0.5 * nl[k]
+    return f
+
+
 def _area(P):
     return 0.5 * abs(np.sum(P[:, 0] * np.roll(P[:, 1], -1) - np.roll(P[:, 0], -1) * P[:, 1]))
 
@@ -172,21 +179,6 @@ def _cross_sum(P, U):
     return sgn * 0.5 * np.sum(P[:, 0] * Un[:, 1] - Pn[:, 0] * U[:, 1] + U[:, 0] * Pn[:, 1]
                               - Un[:, 0] * P[:, 1]), sgn * 0.5 * np.sum(U[:, 0] * Un[:, 1] -
                                                                         Un[:, 0] * U[:, 1])
-
-
-def _outer_stretch(X, U, loop):
-    """Mean dU_x/dX and dU_y/dY over the region inside a closed node loop (divergence
-    theorem on its boundary: int U_x n_x ds / int X n_x ds, trapezoidal edges)."""
-    a, b = X[loop], X[np.roll(loop, -1)]
-    ua, ub = U[loop], U[np.roll(loop, -1)]
-    t = b - a
-    n = np.column_stack([t[:, 1], -t[:, 0]])          # edge normal times length
-    out = []
-    for k in (0, 1):
-        num = np.sum(0.5 * (ua[:, k] + ub[:, k]) * n[:, k])
-        den = np.sum(0.5 * (a[:, k] + b[:, k]) * n[:, k])
-        out.append(num / den)
-    return np.array(out)
 
 
 def _moments(X, Q, qcell, U, D, outer, L):
@@ -241,11 +233,7 @@ def _lever_data(X, Q, qcell, loops, lu, free, n, D, outer):
     Wy = np.zeros(L)
     Iw = _moments(X, Q, qcell, np.zeros_like(X), D, outer, L)[3]
     for j, lp in enumerate(loops):
-        f = np.zeros(2 * n)
-        nl = _loop_normals(X, lp)
-        for k, (a, b) in enumerate(zip(lp, np.roll(lp, -1))):
-            f[2 * a:2 * a + 2] += 0.5 * nl[k]
-            f[2 * b:2 * b + 2] += 0.5 * nl[k]
+        f = _hole_load(X, lp, n)
         u = np.zeros(2 * n)
         u[free] = lu.solve(f[free])
         U = u.reshape(n, 2)
@@ -272,7 +260,6 @@ def solve_row(cells, D, outer, nu, N=N_CIRC, n_r=N_RAD):
     ``_lever_data`` (used by the ROM's lever arms, ``_cell_law``, "Lever arms").
     """
     X, Q, qcell, loops = _row_mesh(cells, D, outer, N, n_r)
-    outer_loops = _row_mesh.outer_loops
     Q = _orient(X, Q)
     dN, detJ = _q6_grads(X, Q)
     B = _bmat(dN)
@@ -288,12 +275,7 @@ def solve_row(cells, D, outer, nu, N=N_CIRC, n_r=N_RAD):
     rows = np.repeat(dof, 8, axis=1).ravel()
     cols = np.tile(dof, (1, 8)).ravel()
     K = sp.csr_matrix((Kc.ravel(), (rows, cols)), shape=(2 * n, 2 * n))
-    f = np.zeros(2 * n)
-    for lp in loops:
-        nl = _loop_normals(X, lp)
-        for k, (i, j) in enumerate(zip(lp, np.roll(lp, -1))):
-            f[2 * i:2 * i + 2] += 0.5 * nl[k]
-            f[2 * j:2 * j + 2] += 0.5 * nl[k]
+    f = sum(_hole_load(X, lp, n) for lp in loops)
     # rigid modes: fix node 0 (x, y) and the y of the node farthest along x
     far = int(np.argmax(X[:, 0] - X[0, 0]))
     fix = np.array([0, 1, 2 * far + 1])
