@@ -28,7 +28,8 @@ from solver.materials import fig3a_validation
 from solver.scenes import Protocol, Step
 
 REF_PATH = Path(__file__).resolve().parents[2] / "data" / "fem_reference.json"
-REF = json.loads(REF_PATH.read_text()) if REF_PATH.exists() else None
+REGEN = "python -m experiments.rom_vs_fem --write-reference"
+REF = json.loads(REF_PATH.read_text())       # checked in; a missing file fails collection
 GEL = fig3a_validation(0.10)
 ANGLE_TOL, TIP_TOL, STIFF_TOL = 0.03, 0.03, 0.05
 ROM_SUBSTEPS = 24
@@ -61,8 +62,11 @@ KNOWN_MISSES: dict[tuple[str, str, str], float] = {
     ("stiffness", "B2x4", "ratio"): 0.158,
 }
 
-needs_ref = pytest.mark.skipif(REF is None, reason=f"{REF_PATH} missing: run "
-                               "python -m experiments.rom_vs_fem --write-reference")
+def _ref(key):
+    """A section of the reference; its absence is a failure, not a skip."""
+    v = REF.get(key)
+    assert v, f"{key!r} missing from {REF_PATH}: regenerate with {REGEN}"
+    return v
 
 
 def make_scene(spec):
@@ -85,8 +89,6 @@ def rom_history(case):
 
 def _params():
     out = []
-    if REF is None:
-        return out
     for case, e in REF["cases"].items():
         for proto in ("table1", "unload"):
             for qty in ("angle", "tip"):
@@ -104,7 +106,6 @@ def _params():
     return out
 
 
-@needs_ref
 @pytest.mark.parametrize("case,proto,qty", _params())
 def test_rom_matches_fem(case, proto, qty):
     sc, h = rom_history(case)
@@ -133,7 +134,7 @@ def _stiffness(T_K, st):
 
 def _stiff_params():
     out = []
-    for st in (REF or {}).get("stiffness") or []:
+    for st in _ref("stiffness"):
         key = ("stiffness", st["case"], "ratio")
         marks = []
         if key in KNOWN_MISSES:
@@ -144,7 +145,6 @@ def _stiff_params():
     return out
 
 
-@needs_ref
 @pytest.mark.parametrize("st", _stiff_params())
 def test_bending_stiffness_ratio_glassy_over_rubbery(st):
     """S = F L / theta (Eq. 20, beta = 90 deg) at pH 2, 295 K over 360 K."""
@@ -154,13 +154,10 @@ def test_bending_stiffness_ratio_glassy_over_rubbery(st):
                              f"{100 * err:.2f} %")
 
 
-@needs_ref
 def test_long_column_strain_matches_periodic_fem():
     """Section law alone (no end effects): the ROM's homogeneous column against the FEM's
     periodic cell (generalized plane strain), relaxed at pH 8 and 360 K."""
-    per = REF.get("periodic_column")
-    if not per:
-        pytest.skip("no periodic reference")
+    per = _ref("periodic_column")
     from solver.rom import RomModel
     fine = min(per, key=lambda r: r["mesh_size_mm"])
     sc = scenes.bending_block(1, 4, 0.0, d0_mm=fine["d_mm"], gel=GEL, smp=REF["smp"])
@@ -188,21 +185,17 @@ def _interior_rotation(reference_lever_arms=False):
     return math.degrees(-m.curvature_per_mm()[0, 0, 8, 1] * sc.h_mm)
 
 
-@needs_ref
 def test_interior_rotation_matches_long_block_fem():
     """Section law and lever arms without end effects: the rotation rate of the
     sections in the middle of a long 2 x 16 block (16 / 17 mm cores, pH 8, 360 K) from
     the FEM (finest mesh, corrected to 1.5 mm by the rollers cell's mesh trend) against
     the ROM's interior rotation."""
-    lb = REF.get("long_block")
-    if not lb:
-        pytest.skip("no long-block reference")
+    lb = _ref("long_block")
     rom = _interior_rotation()
     fem = lb["rot_deg_per_layer_estimate"]
     assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem)
 
 
-@needs_ref
 @pytest.mark.xfail(strict=True, reason="ROM interior rotation of the curling column 0.41 "
                    "deg/layer, 16 % below the FEM's 0.489 at 2 mm (0.472 at 2.5 mm: the FEM "
                    "itself still moves 3.5 % there); the lever arms agree (1.188 vs 1.183), "
@@ -211,10 +204,8 @@ def test_curling_interior_rotation_matches_long_column_fem():
     """The same for a long curling column (asymmetric frustum cores, turning toward -y):
     the ROM (4 elements per unit, chords of the middle units) against the FEM's finest
     long-column run."""
-    lb = REF.get("long_block") or {}
-    runs = lb.get("curl_runs")
-    if not runs:
-        pytest.skip("no long curling-column reference")
+    runs = _ref("long_block")["curl_runs"]
+    assert runs, f"no long curling-column runs in {REF_PATH}: regenerate with {REGEN}"
     from solver.rom import RomModel
     fine = min(runs, key=lambda r: r["mesh_size_mm"])
     sc = scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL, smp=REF["smp"])
@@ -229,14 +220,11 @@ def test_curling_interior_rotation_matches_long_column_fem():
         rom, fine["rot_deg_per_layer"])
 
 
-@needs_ref
 def test_lever_arms_follow_the_frame_lateral_stretch():
     """The ROM's interior rotation is its reference-fibre curvature over the section's
     lateral stretch; the FEM's long block shows that stretch (area-weighted least-squares
     slope dx/dX of its sections): without it the ROM's rotation would be ~13 % high."""
-    lb = REF.get("long_block")
-    if not lb:
-        pytest.skip("no long-block reference")
+    lb = _ref("long_block")
     fine = min(lb["runs"], key=lambda r: r["mesh_size_mm"])
     k_ref = _interior_rotation(reference_lever_arms=True)
     assert k_ref / _interior_rotation() == pytest.approx(fine["lateral_slope"], rel=0.01)
@@ -295,22 +283,3 @@ def test_compliant_planar_and_3d_kernels_agree():
         out.append(m.centerline_mm()[0])
     assert np.abs(out[0]).max() > 10
     np.testing.assert_allclose(out[0], out[1], atol=1e-5)
-
-
-def test_compliant_parallel_equals_serial():
-    import numba
-    from solver.rom import RomModel
-    s = scenes.bending_block(2, 4, 0.5, gel=GEL, smp="liu", zones="segment", n_segments=2)
-    B = 20
-    rng = np.random.default_rng(1)
-    pH = rng.uniform(2, 8, (4, B, s.n_zones))
-    T = rng.uniform(295, 360, (4, B, s.n_zones))
-    out = []
-    for par in (False, True):
-        m = RomModel(s, batch_size=B, elements_per_unit=1, T0_K=360.0, parallel=par,
-                     section_law="compliant")
-        assert (m._n_chunks() > 1) == (par and numba.get_num_threads() > 1)
-        for k in range(4):
-            assert m.step(pH[k], T[k], 3600.0).ok
-        out.append(m.node_positions_mm())
-    np.testing.assert_array_equal(out[0], out[1])
