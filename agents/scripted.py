@@ -33,7 +33,7 @@ class EquilibriumPolicy:
         u = env.unwrapped
         self.scene, self.task, self.ranges = u.scene, u.task, u.ranges
         self.core = u.core
-        self.section_law = getattr(u, "section_law", "confined")
+        self.section_law = u.section_law
         self.nz = self.scene.n_zones
         self.n_candidates, self.n_rounds = n_candidates, n_rounds
         self.rng = np.random.default_rng(seed)

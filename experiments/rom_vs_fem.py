@@ -41,7 +41,6 @@ import argparse
 import datetime
 import json
 import math
-import os
 import sys
 import time
 from pathlib import Path
@@ -346,10 +345,18 @@ def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4, x
       stretch between interface sections over reference X (b: curvature of reference
       sections, a: axial strain at the section centre);
     * lateral_slope: the sections' area-weighted least-squares slope dx/dX."""
-    from solver.fem.simulate import build_solver, scene_mesh
-    t0 = time.perf_counter()
     sc = (scenes.bending_block(Lh, Lv, xi_t, gel=GEL, smp=SMP) if xi_d is None else
           scenes.curling_block(Lv, xi_d, Lh=Lh, xi_t_mm=xi_t, gel=GEL, smp=SMP))
+    out = interior_fem(sc, mesh_size_mm, time_split)
+    out.update(Lh=Lh, Lv=Lv, xi_t=xi_t, xi_d=xi_d)
+    return out
+
+
+def interior_fem(sc, mesh_size_mm, time_split=4):
+    """``interior_metrics`` of any long block ``sc`` after Table 1's actuation (steps 1-6,
+    ``time_split`` sub-ramps each), with the run's size and time."""
+    from solver.fem.simulate import build_solver, scene_mesh
+    t0 = time.perf_counter()
     proto = split_protocol(Protocol(scenes.table1().steps[:6]), time_split, sc.ref_pH)
     mesh = scene_mesh(sc, mesh_size_mm)
     nz, zc = sc.n_zones, sc.zone_of_cell()
@@ -361,8 +368,8 @@ def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4, x
         if not s.converged:
             return dict(converged=False, message=s.message, mesh_size_mm=mesh_size_mm)
     out = interior_metrics(sc, mesh, sol.deformed_nodes())
-    out.update(converged=True, mesh_size_mm=mesh_size_mm, n_dofs=3 * mesh.n_nodes, Lh=Lh,
-               Lv=Lv, xi_t=xi_t, xi_d=xi_d, wall_time_s=time.perf_counter() - t0)
+    out.update(converged=True, mesh_size_mm=mesh_size_mm, n_dofs=3 * mesh.n_nodes,
+               wall_time_s=time.perf_counter() - t0)
     return out
 
 
@@ -383,13 +390,13 @@ def interior_metrics(sc, mesh, x):
         d = X[nodes, ax] - (w * X[nodes, ax]).sum() / w.sum()
         e = x[nodes, ax] - (w * x[nodes, ax]).sum() / w.sum()
         slopes.append(float((w * d * e).sum() / (w * d * d).sum()))
-    key = {(round(a, 6), round(b, 6)): i for i, (a, b) in enumerate(X[:, :2])}
+    def plane(z):        # nodes of the reference plane z, keyed by their (X, Y)
+        return {(round(X[i, 0], 6), round(X[i, 1], 6)): i
+                for i in np.flatnonzero(np.abs(X[:, 2] - z) < 1e-9)}
+
     for j0, j1 in zip(js[:-1], js[1:]):
-        lo = np.flatnonzero(np.abs(X[:, 2] - j0 * h) < 1e-9)
-        hi = {key_: i for i in np.flatnonzero(np.abs(X[:, 2] - j1 * h) < 1e-9)
-              for key_ in [(round(X[i, 0], 6), round(X[i, 1], 6))]}
-        pr = np.array([(i, hi[(round(X[i, 0], 6), round(X[i, 1], 6))]) for i in lo
-                       if (round(X[i, 0], 6), round(X[i, 1], 6)) in hi])
+        lo, hi = plane(j0 * h), plane(j1 * h)
+        pr = np.array([(i, hi[k]) for k, i in lo.items() if k in hi])
         e = np.linalg.norm(x[pr[:, 1]] - x[pr[:, 0]], axis=1) / h - 1.0
         A = np.column_stack([np.ones(len(pr)), X[pr[:, 0], 0] - Xc, X[pr[:, 0], 1]])
         c = np.linalg.lstsq(A, e, rcond=None)[0]
@@ -404,18 +411,21 @@ def interior_metrics(sc, mesh, x):
 def long_curl_interior_rom(Lv=16, xi_d=1.0, law="compliant", elements_per_unit=4):
     """The ROM's interior rotation (deg/layer, chords of units 7 and 8 of 16) of the
     long curling column at pH 8, 360 K."""
-    from solver.rom import RomModel
     sc = scenes.curling_block(Lv, xi_d, Lh=1, xi_t_mm=0.0, gel=GEL, smp=SMP)
+    return dict(rot_deg_per_layer=interior_rotation_rom(sc, law, elements_per_unit))
+
+
+def interior_rotation_rom(sc, law="compliant", elements_per_unit=4):
+    """The ROM's rotation (deg/layer, toward -y) between the chords of the two middle
+    units of a curling-type column ``sc`` after Table 1's actuation (pH 8, 360 K)."""
+    from solver.rom import RomModel
     m = RomModel(sc, equilibrium=True, section_law=law, elements_per_unit=elements_per_unit)
     for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
         m.step(float(p), 360.0, 3600.0)
-    X = m.node_positions_mm()[0, 0]
-    d = np.diff(X, axis=0)
+    d = np.diff(m.node_positions_mm()[0, 0], axis=0)
     ang = np.degrees(np.arctan2(d[:, 1], d[:, 2]))
-    e = elements_per_unit
-    j = Lv // 2
-    return dict(rot_deg_per_layer=float(-(ang[j * e:(j + 1) * e].mean()
-                                          - ang[(j - 1) * e:j * e].mean())))
+    e, j = elements_per_unit, sc.Lv // 2
+    return float(-(ang[j * e:(j + 1) * e].mean() - ang[(j - 1) * e:j * e].mean()))
 
 
 def long_block_interior_rom(Lh=2, xi_t=1.0, law="compliant"):
@@ -563,27 +573,39 @@ def stiffness_from(run, scene, F):
     return F * scene.length_mm / a if a > 0 else float("nan")
 
 
+def fem_pair(cache, case, meshes, quick):
+    """(scene, finest mesh, its FEM run, {protocol: entry}) of a case, or None when its
+    finest run is missing or failed. An entry holds the FEM's angle and tip and, when the
+    coarser run converged, its values and the relative changes (angle; tip over the tip
+    displacement): the reference's own discretisation-error estimate."""
+    ms = case_meshes(case, meshes, quick)
+    fine, coarse = min(ms), max(ms)
+    fem, crs = cache.get(f"{case}@{fine:g}"), cache.get(f"{case}@{coarse:g}")
+    if not (fem and fem.get("converged")):
+        return None
+    sc = make_scene(case)
+    X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
+    entries = {}
+    for which in PROTO_NAMES:
+        a, t = _pick(fem, which)
+        d = {"angle_deg": a, "tip_mm": t.tolist()}
+        if crs and crs.get("converged"):
+            a2, t2 = _pick(crs, which)
+            d.update(coarse_mesh_mm=coarse, coarse_angle_deg=a2, coarse_tip_mm=t2.tolist(),
+                     angle_change_rel=abs(a - a2) / abs(a) if abs(a) > 1e-6 else None,
+                     tip_change_rel=float(np.linalg.norm(t - t2) / np.linalg.norm(t - X)))
+        entries[which] = d
+    return sc, fine, fem, entries
+
+
 def build_tables(cache, cases, meshes, quick=False, laws=("confined", "compliant")):
     out = {"cases": {}, "stiffness": None}
     for case in cases:
-        ms = case_meshes(case, meshes, quick)
-        fine, coarse = min(ms), max(ms)
-        kf, kc = f"{case}@{fine:g}", f"{case}@{coarse:g}"
-        if kf not in cache or not cache[kf].get("converged"):
+        pair = fem_pair(cache, case, meshes, quick)
+        if pair is None:
             continue
-        sc = make_scene(case)
-        fem = cache[kf]
-        entry = {"spec": CASES[case], "fem_mesh_mm": fine, "fem": {}, "rom": {}}
-        for which in PROTO_NAMES:
-            a_f, t_f = _pick(fem, which)
-            d = dict(angle_deg=a_f, tip_mm=t_f.tolist())
-            if kc in cache and cache[kc].get("converged"):
-                a_c, t_c = _pick(cache[kc], which)
-                X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
-                d["coarse_mesh_mm"] = coarse
-                d["angle_change_rel"] = abs(a_f - a_c) / abs(a_f) if abs(a_f) > 1e-6 else None
-                d["tip_change_rel"] = float(np.linalg.norm(t_f - t_c) / np.linalg.norm(t_f - X))
-            entry["fem"][which] = d
+        sc, fine, fem, entries = pair
+        entry = {"spec": CASES[case], "fem_mesh_mm": fine, "fem": entries, "rom": {}}
         for law in laws:
             r = rom_run(sc, scenes.lock_and_unload(), law)
             entry["rom"][law] = {w: errors(sc, r, fem, w) for w in PROTO_NAMES}
@@ -672,26 +694,15 @@ def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_bl
                           "stiffness_ratio_rel": 0.05},
            "cases": {}, "stiffness": []}
     for case in cases:
-        ms = case_meshes(case, meshes, quick)
-        fine, coarse = min(ms), max(ms)
-        kf, kc = f"{case}@{fine:g}", f"{case}@{coarse:g}"
-        if kf not in cache or not cache[kf].get("converged"):
+        pair = fem_pair(cache, case, meshes, quick)
+        if pair is None:
             continue
-        sc = make_scene(case)
-        e = {"spec": CASES[case], "mesh_size_mm": fine, "coarse_mesh_size_mm": coarse,
-             "n_dofs": cache[kf]["n_dofs"],
-             "time_split": cache[kf]["time_split"], "wall_time_s": cache[kf]["wall_time_s"]}
-        for w in PROTO_NAMES:
-            a, t = _pick(cache[kf], w)
-            d = {"angle_deg": a, "tip_mm": t.tolist()}
-            if kc in cache and cache[kc].get("converged"):
-                a2, t2 = _pick(cache[kc], w)
-                X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
-                d["coarse_angle_deg"] = a2
-                d["coarse_tip_mm"] = t2.tolist()
-                d["angle_change_rel"] = abs(a - a2) / abs(a) if abs(a) > 1e-6 else None
-                d["tip_change_rel"] = float(np.linalg.norm(t - t2) / np.linalg.norm(t - X))
-            e[w] = d
+        _, fine, fem, entries = pair
+        e = {"spec": CASES[case], "mesh_size_mm": fine,
+             "coarse_mesh_size_mm": max(case_meshes(case, meshes, quick)),
+             "n_dofs": fem["n_dofs"], "time_split": fem["time_split"],
+             "wall_time_s": fem["wall_time_s"]}
+        e.update(entries)
         ref["cases"][case] = e
     ref["stiffness"] = [st for st in (stiffness_entry(cache, c, F, meshes, quick)
                                       for c, F in STIFF.items()) if st is not None]
