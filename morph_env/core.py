@@ -16,6 +16,7 @@ from solver.rom import RomModel
 from solver.rom._gel_fiber import jfree_ln
 
 from . import _envk, _observe
+from .presets import NEWTON_TOL
 from .stimulus import StimulusRanges
 
 OBS_CLIP = 10.0          # every observation entry is clipped to [-OBS_CLIP, OBS_CLIP]
@@ -41,7 +42,8 @@ class EnvCore:
         m = self.model = RomModel(scene, batch_size=batch_size, equilibrium=False,
                                   tau_gel_s=tau_gel_s, tau_thermal_s=tau_thermal_s,
                                   elements_per_unit=elements_per_unit, T0_K=ranges.T_max_K,
-                                  parallel=parallel, section_law=section_law)
+                                  parallel=parallel, section_law=section_law,
+                                  newton_tol=NEWTON_TOL)
         self.smp = get_smp_preset(scene.smp)
         B, nz = self.B, self.nz
         self.pH = np.full((B, nz), float(scene.ref_pH))

@@ -24,3 +24,10 @@ MATERIALS = {
 #: 16 mm core is tau = R^2 / D = 36 h (D = 5e-10 m^2/s), so 4 h steps let a 40-step
 #: episode (160 h) swell, lock and unload.
 CONTROL_INTERVAL_S = 4 * 3600.0
+
+#: Newton tolerance of the envs' ROM (max-norm residual relative to the glassy E0 x
+#: section area; the solver's default is 1e-10). Over 40 random-stimulus Curl-v0
+#: steps (256 copies) the tip stays within 1.0 um of the 1e-13 solution (0.15 um at
+#: 1e-10) on a ~100 mm block, orders below the ROM's model error, for 8 % fewer
+#: Newton iterations (tests/morph_env/test_tolerance.py).
+NEWTON_TOL = 1e-9

@@ -44,9 +44,8 @@ def lu_factor(A, piv, nd):
         for i in range(k + 1, nd):
             A[i, k] *= inv
             f = A[i, k]
-            if f != 0.0:
-                for j in range(k + 1, nd):
-                    A[i, j] -= f * A[k, j]
+            for j in range(k + 1, nd):
+                A[i, j] -= f * A[k, j]
     return True
 
 
@@ -72,50 +71,42 @@ def block_tridiag_solve(Kd, Ku, Kl, rhs, x, n, nd, S, piv, Cp, dp):
             for a in range(nd):
                 for c in range(nd):
                     l = Kl[i, a, c]
-                    if l != 0.0:
-                        for b in range(nd):
-                            S[a, b] -= l * Cp[i - 1, c, b]
-                        dp[i, a] -= l * dp[i - 1, c]
+                    for b in range(nd):
+                        S[a, b] -= l * Cp[i - 1, c, b]
+                    dp[i, a] -= l * dp[i - 1, c]
         if not lu_factor(S, piv, nd):
             return False
-        # forward/back substitution for dp[i] and (if not last) the nd columns of Cp[i]
-        last = i == n - 1
-        if not last:
-            for a in range(nd):
-                for b in range(nd):
-                    Cp[i, a, b] = Ku[i, a, b]
+        # forward/back substitution for dp[i] and the nd columns of Cp[i] (the last
+        # node's Cp is never read; computing it keeps the loops branch-free)
+        for a in range(nd):
+            for b in range(nd):
+                Cp[i, a, b] = Ku[i, a, b]
         for k in range(nd):
             p = piv[k]
             if p != k:
                 t = dp[i, k]
                 dp[i, k] = dp[i, p]
                 dp[i, p] = t
-                if not last:
-                    for c in range(nd):
-                        t = Cp[i, k, c]
-                        Cp[i, k, c] = Cp[i, p, c]
-                        Cp[i, p, c] = t
+                for c in range(nd):
+                    t = Cp[i, k, c]
+                    Cp[i, k, c] = Cp[i, p, c]
+                    Cp[i, p, c] = t
         for r in range(1, nd):
             for j in range(r):
                 f = S[r, j]
-                if f != 0.0:
-                    dp[i, r] -= f * dp[i, j]
-                    if not last:
-                        for c in range(nd):
-                            Cp[i, r, c] -= f * Cp[i, j, c]
+                dp[i, r] -= f * dp[i, j]
+                for c in range(nd):
+                    Cp[i, r, c] -= f * Cp[i, j, c]
         for r in range(nd - 1, -1, -1):
             for j in range(r + 1, nd):
                 f = S[r, j]
-                if f != 0.0:
-                    dp[i, r] -= f * dp[i, j]
-                    if not last:
-                        for c in range(nd):
-                            Cp[i, r, c] -= f * Cp[i, j, c]
+                dp[i, r] -= f * dp[i, j]
+                for c in range(nd):
+                    Cp[i, r, c] -= f * Cp[i, j, c]
             inv = 1.0 / S[r, r]
             dp[i, r] *= inv
-            if not last:
-                for c in range(nd):
-                    Cp[i, r, c] *= inv
+            for c in range(nd):
+                Cp[i, r, c] *= inv
     for a in range(nd):
         x[n - 1, a] = dp[n - 1, a]
     for i in range(n - 2, 0, -1):

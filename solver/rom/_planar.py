@@ -376,9 +376,10 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
         _copy2(g_c, g_s)
         _copy3(hs_c, hs_s)
         _copy2(sr_c, sr_s)
-        _copy2(cq_c, cq_s)
-        _copy2(cqh_c, cqh_s)
-        _copy2(cq_c, cq_t)          # warm start of the lateral solves: this copy's state
+        if law != 0:                # the lateral state exists for the compliant law only
+            _copy2(cq_c, cq_s)
+            _copy2(cqh_c, cqh_s)
+            _copy2(cq_c, cq_t)      # warm start of the lateral solves: this copy's state
         alpha = 0.0
         dalpha = 1.0
         cuts = 0
@@ -414,8 +415,9 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
                 _copy2(g_t, g_s)
                 _copy3(hs_t, hs_s)
                 _copy2(sres, sr_s)
-                _copy2(cq_t, cq_s)
-                _copy2(cqh_t, cqh_s)
+                if law != 0:
+                    _copy2(cq_t, cq_s)
+                    _copy2(cqh_t, cqh_s)
                 alpha = a1
                 nsub_b += 1
                 dalpha = min(2.0 * dalpha, 1.0)
@@ -425,7 +427,8 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
                     failed = True
                     break
                 dalpha *= 0.5
-                _copy2(cq_s, cq_t)
+                if law != 0:
+                    _copy2(cq_s, cq_t)
         conv[b] = not failed
         iters[b] = it_total
         nsub[b] = nsub_b
@@ -439,8 +442,9 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
         _copy2(g_s, g_c)
         _copy3(hs_s, hs_c)
         _copy2(sr_s, sr_c)
-        _copy2(cq_s, cq_c)
-        _copy2(cqh_s, cqh_c)
+        if law != 0:
+            _copy2(cq_s, cq_c)
+            _copy2(cqh_s, cqh_c)
         _copy1(pH_end, pH_c)
         _copy1(T_end, T_c)
         _copy1(F_new, F_c)

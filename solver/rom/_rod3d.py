@@ -66,7 +66,7 @@ def quat_to_rot(q, i, R, g):
     R[g, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rotate_quat(q, i, th0, th1, th2, out):
     """out[i] = exp(theta) q[i] (spatial rotation vector theta), normalised."""
     ang = math.sqrt(th0 * th0 + th1 * th1 + th2 * th2)
@@ -89,7 +89,7 @@ def rotate_quat(q, i, th0, th1, th2, out):
     out[i, 3] = z * nrm
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def jac_scalars(psi2):
     """(ic, beta, t4, ic', beta', t4') of the element relative rotation, p = psi2 = |Psi|^2:
     ic = 1/c = (psi/2)/sin(psi/2), beta = (ic - 1)/p, t4 = tan(psi/4)/psi and their
@@ -174,7 +174,7 @@ N_WK = 14
 NC = 9
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _hat_mul(v0, v1, v2, wk, ia, io, sign):
     """wk[io] += sign * v^ wk[ia]."""
     for j in range(NC):
@@ -184,7 +184,7 @@ def _hat_mul(v0, v1, v2, wk, ia, io, sign):
         wk[io, 2, j] += sign * (v0 * a1 - v1 * a0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _hat_set(v0, v1, v2, wk, ia, io, sign):
     """wk[io] = sign * v^ wk[ia]."""
     for j in range(NC):
@@ -194,7 +194,7 @@ def _hat_set(v0, v1, v2, wk, ia, io, sign):
         wk[io, 2, j] = sign * (v0 * a1 - v1 * a0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lm_mul(Lm, g, wk, ia, io, sign):
     """wk[io] += sign * Lm[g] wk[ia]."""
     for i in range(3):
@@ -683,9 +683,10 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
         _copy2(g_c, g_s)
         _copy3(hs_c, hs_s)
         _copy2(sr_c, sr_s)
-        _copy2(cq_c, cq_s)
-        _copy2(cqh_c, cqh_s)
-        _copy2(cq_c, cq_t)          # warm start of the lateral solves: this copy's state
+        if law != 0:                # the lateral state exists for the compliant law only
+            _copy2(cq_c, cq_s)
+            _copy2(cqh_c, cqh_s)
+            _copy2(cq_c, cq_t)      # warm start of the lateral solves: this copy's state
         alpha = 0.0
         dalpha = 1.0
         cuts = 0
@@ -731,8 +732,9 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
                 _copy2(g_t, g_s)
                 _copy3(hs_t, hs_s)
                 _copy2(sres, sr_s)
-                _copy2(cq_t, cq_s)
-                _copy2(cqh_t, cqh_s)
+                if law != 0:
+                    _copy2(cq_t, cq_s)
+                    _copy2(cqh_t, cqh_s)
                 alpha = a1
                 nsub_b += 1
                 dalpha = min(2.0 * dalpha, 1.0)
@@ -742,7 +744,8 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
                     failed = True
                     break
                 dalpha *= 0.5
-                _copy2(cq_s, cq_t)
+                if law != 0:
+                    _copy2(cq_s, cq_t)
         conv[b] = not failed
         iters[b] = it_total
         nsub[b] = nsub_b
@@ -756,8 +759,9 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
         _copy2(g_s, g_c)
         _copy3(hs_s, hs_c)
         _copy2(sr_s, sr_c)
-        _copy2(cq_s, cq_c)
-        _copy2(cqh_s, cqh_c)
+        if law != 0:
+            _copy2(cq_s, cq_c)
+            _copy2(cqh_s, cqh_c)
         _copy1(pH_end, pH_c)
         _copy1(T_end, T_c)
         _copy1(F_new, F_c)
