@@ -8,6 +8,10 @@ taper nor steps (16 units, gel d 16.5 mm offset +0.25 mm in y, validation gel Nv
 liu SMP, Table 1's actuation to pH 8 at 360 K). If the ROM matches here, the curling
 error is the frustum geometry; if not, it is the eccentric core itself.
 Measured (2.5 mm): FEM 0.469 deg/layer, ROM 0.400 (2 el/unit): the eccentric core.
+The cause (FEM section at z = 80 mm: gel -403 N, wall +403 N of which 129 N is its
+Poisson force nu (S_xx + S_yy)): that Poisson force acts 0.16 mm off the core's centre
+toward the thick wall, where the ROM had lumped it at the core. With the offset from the
+row's nonlinear plane-strain solve (``_cell_law``, "Poisson force"): ROM 0.451 (-3.8 %).
 """
 from __future__ import annotations
 

@@ -65,6 +65,19 @@ core's mean stretch relaxes laterally, a strain gradient across it does not (its
 is one in-plane continuum, not independent fibres). Measured: the 2 x 8 block's
 interior rotation 0.3513 -> 0.3476 deg/layer; a homogeneous column is unchanged.
 
+Poisson force. Pi_lam - W'_lam is the wall's axial force from its in-plane field (nu
+(S_xx + S_yy) of the plane-strain wall; W'_lam is the gel's own axial stress). It acts
+where the in-plane stress sum is centred, not at the core: in the deformed eccentric
+cell the sum shifts toward the thick wall (plane-strain SVK solve of the 16.5 mm core
+0.25 mm off centre: -0.123 mm from the deformed hole centroid at hole strain 0.19; the
+FEM's eccentric column at 2.5 mm: -0.161 mm, with its bending). Each core therefore
+adds the moment W (Pi_lam - W'_lam) delta(sigma), delta = tau (d1 sigma + d2 sigma^2)
+the row solve's offset (``wall_modes._poisson_offsets``, pt_cc[p, 8:12]); residual
+only, like the lever arms (Newton iterations unchanged, measured). Measured: eccentric
+column interior 0.400 -> 0.451 deg/layer (FEM 0.469), long curling column 0.412 -> 0.466
+(FEM 0.472 at 2.5 mm, 0.489 at 2 mm), 2 x 16 block 0.3476 -> 0.3412 (FEM 0.3394
+mesh-corrected); centred holes in symmetric rows are unchanged.
+
 State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent) (lam and ds/dlam:
 a linear predictor for the next solve; the fibre's stress and condensed tangent, read
 by ``end_zones``) and qh[p, b] (committed / trial).
@@ -129,7 +142,10 @@ def _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp):
 def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI, PIv,
                    use_table, xH, nu):
     """Lateral solve of one gel fibre: returns (ok, s, gamma, Pi_lam, condensed tangent,
-    ds/dlam, tangent at fixed s).
+    ds/dlam, tangent at fixed s, W'_lam). W'_lam is the gel's own axial stress; the rest
+    of Pi_lam, Pi_lam - W'_lam, is the wall's Poisson force (its in-plane field's
+    energy change with lam, and the gel pressure's work on the wall's Poisson
+    contraction).
 
     ``Et`` is the wall's tangent modulus of the step and C0 the history part of the hoop
     stress: Q = Et k11 gamma + C0. ``s0`` the start value of s. Newton stops when the
@@ -145,7 +161,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     vmin = -gp[GP_LNLAM03] + A_MIN_EXCESS       # J > 1
     rad = 1.0 - nu * (lam * lam - 1.0)
     if not (rad > 0.05) or not (lam > 0.05):
-        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     tau = math.sqrt(rad)
     itau = 1.0 / tau
     taup = -nu * lam * itau
@@ -177,7 +193,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
             bad = not (v > vmin)
         if bad:
             if it == 0:
-                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0
+                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
             s = 0.5 * (s + s_prev)     # back toward the last valid iterate
             continue
         P, Pv = _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp)
@@ -193,7 +209,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         R = Wa * As + Q * gs
         Pss = Waa * As * As + 2.0 * Wa + kE * gs * gs + Q * gss
         if not (Pss > 0.0):
-            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0
+            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         ds = -R / Pss
         if ds > S_STEP:
             ds = S_STEP
@@ -205,7 +221,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         s_prev = s
         s += ds
     if not ok:
-        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0
+        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     ds_last = ds
     # resultant and condensed tangent at the converged s (values of the last evaluation)
     ts = tau + s
@@ -224,7 +240,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     Pll = (Waa * At * At * taup * taup + 2.0 * Wal * At * taup +
            Wa * (2.0 * taup * taup + At * taupp) + Wll + kE * gl * gl + Q * gll)
     return (True, s + ds_last, gam + gs * ds_last, Pl + Psl * ds_last,
-            Pll - Psl * Psl / Pss, -Psl / Pss, Pll)
+            Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last)
 
 
 @njit(cache=True, inline="always")
@@ -353,7 +369,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     s0 = q_new[p, 1] + q_new[p, 3] * (lam_bar - q_new[p, 2])
                     if not (abs(s0) < 2.0):
                         s0 = q_old[p, 1]
-                    ok, sl, gam, grp_sg, grp_Pcond, slope, grp_Pfix = gel_cell_point(
+                    ok, sl, gam, grp_sg, grp_Pcond, slope, grp_Pfix, Wl = gel_cell_point(
                         lam_bar, s0, k11, pt_cc[p, 1], pt_cc[p, 2], pt_cc[p, 3], Et[z], C0,
                         gp, i0, gw[c, 0], gw[c, 1], gw[c, 2], gw[c, 3], PI, PIv, use_table,
                         gxH[c], nu)
@@ -365,6 +381,16 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                         grp_Pcond = 0.0
                         grp_Pfix = 0.0
                         slope = 0.0
+                        Wl = 0.0
+                    # the wall's Poisson force acts at its in-plane stress centroid, off
+                    # the core's centre in an eccentric or unequal row (module doc,
+                    # "Poisson force"); residual only, like the lever arms
+                    tb = 1.0 - nu * (lam_bar * lam_bar - 1.0)
+                    tb = math.sqrt(tb) if tb > 0.01 else 0.1
+                    sgm = sl / tb
+                    FpW = grp_W * (grp_sg - Wl) * tb * sgm
+                    Mx += FpW * (pt_cc[p, 10] + pt_cc[p, 11] * sgm)
+                    My -= FpW * (pt_cc[p, 8] + pt_cc[p, 9] * sgm)
                     dg = gam - g_o
                     for q in range(p, grp_end):
                         q_new[q, 0] = gam

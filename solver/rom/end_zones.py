@@ -30,7 +30,15 @@ Prony law, so a glassy wall locks what it holds and a rubbery one relaxes):
         (the ``confined`` law at the same fibre stretch), A the cell area.
 The top face offsets (gel region delta_g, wall region delta_w of every column) shift the
 tip centroid and tilt the face normal by their least-squares slope (second moment of
-the whole section); the base offsets translate and rotate the rod rigidly.
+the whole section); the base offsets translate and rotate the rod rigidly. The wall's
+offset tilts the face about the hole centre, not about the wall's own centroid: the gel
+sheds its force into the wall through the interface all around its perimeter, so a
+wall sector's pull-down goes inversely with its thickness and the sectors' area-weighted
+first moment is the perimeter's, centred on the hole. For a centred hole both are the
+cell centre (bending blocks unchanged); for the eccentric curling core the thin side is
+pulled down most, so the wall top tilts against the bending (FEM, 1 x 4 curling column
+at pH 8: wall top 0.72 deg below the ROM's rod; a uniform offset about the wall's
+centroid had it 1.2 deg above, and the face angle 75 % high, now 2 %).
 
 BETA_TOP and BETA_BASE are the two constants of this model, fitted to the FEM's single
 columns (bending_block(1, Lv) with Lv = 2, 4, 8: 16 mm cores in 20 mm frames, validation
@@ -94,8 +102,8 @@ class EndZones:
                 xg, yg = cx + ox, oy
                 Ac = math.pi * D * D / 4 if circle else D * D
                 Aw = Ac - Ag
-                per.append(dict(gel=gi, Ag=Ag, xg=xg, yg=yg, Aw=Aw, xw=(Ac * cx - Ag * xg) / Aw,
-                                yw=-Ag * yg / Aw, R=math.sqrt(Ag / math.pi), cx=cx))
+                per.append(dict(gel=gi, Ag=Ag, xg=xg, yg=yg, Aw=Aw, R=math.sqrt(Ag / math.pi),
+                                cx=cx))
             self.cols.append(dict(per=per, wall=wall))
         if circle:
             self.Iu = self.Iv = math.pi * D ** 4 / 64
@@ -208,9 +216,10 @@ class EndZones:
         rotation (about the section axes u, v)) in the rod frame."""
         per = self.cols[0]["per"]
         dwm = sum(c["Ag"] * self.dg[i] + c["Aw"] * self.dw[i] for i, c in enumerate(per)) / self.A
-        su = sum(c["Ag"] * c["xg"] * self.dg[i] + c["Aw"] * c["xw"] * self.dw[i]
+        # the wall's offset acts about the hole centre, not its own centroid (module doc)
+        su = sum((c["Ag"] * self.dg[i] + c["Aw"] * self.dw[i]) * c["xg"]
                  for i, c in enumerate(per)) / self.Iu
-        sv = sum(c["Ag"] * c["yg"] * self.dg[i] + c["Aw"] * c["yw"] * self.dw[i]
+        sv = sum((c["Ag"] * self.dg[i] + c["Aw"] * self.dw[i]) * c["yg"]
                  for i, c in enumerate(per)) / self.Iv
         pb = self.cols[1]["per"]
         wts = np.array([c["Ag"] + c["Aw"] for c in pb])

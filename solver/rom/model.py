@@ -190,7 +190,7 @@ class RomModel:
             self.pt_cc = cell_constants(scene, s, self.smp.nu)
         else:
             self.PI, self.PIv = self.P, self.Pu
-            self.pt_cc = np.zeros((s.n_pts, 8))
+            self.pt_cc = np.zeros((s.n_pts, 12))
         self.opts[_planar.OP_FREF] = E0 * s.area_mm2
         self.opts[_planar.OP_LREF] = s.width_mm
         self.opts[_planar.OP_KPEN] = kpen

@@ -345,9 +345,10 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
 
 # ------------------------------------------------------- compliant-law constants
 def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
-    """(n_pts, 8) hoop constants (k11, c1, c2, c3) and lever-arm weights (alpha_x, beta_x,
+    """(n_pts, 12) hoop constants (k11, c1, c2, c3), lever-arm weights (alpha_x, beta_x,
     alpha_y, beta_y, in the kernel's own x / y order, see ``_cell_law``, "Lever arms")
-    of every gel fibre point (0 on wall points) for the compliant section law.
+    and Poisson-force offsets (dx1, dx2, dy1, dy2, same order; ``_cell_law``, "Poisson
+    force") of every gel fibre point (0 on wall points) for the compliant section law.
 
     The section's lateral stretch is the area-weighted least-squares slope of the
     deformed lateral position on the reference one, the measure of the FEM's section
@@ -363,7 +364,7 @@ def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
     its own wall (cached per row geometry).
     """
     from . import wall_modes
-    out = np.zeros((sec.n_pts, 8))
+    out = np.zeros((sec.n_pts, 12))
     swap = sec.planar and sec.plane == "yz"     # the planar kernel's x is then y
 
     epu = sec.elements_per_unit
@@ -402,5 +403,7 @@ def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
                     ax, bx = f * (AX2 + Igx + Iwx), f * (gx + Igx + wx)
                     ay, by = f * (Igy + Iwy), f * (Igy + wy)
                     out[p, 4:8] = (ay, by, ax, bx) if swap else (ax, bx, ay, by)
+                    dx1, dx2, dy1, dy2 = cc[i, 11:15]
+                    out[p, 8:12] = (dy1, dy2, dx1, dx2) if swap else (dx1, dx2, dy1, dy2)
     out.setflags(write=False)
     return out

@@ -399,13 +399,43 @@ def _area_ops(X, loop, n):
     return sgn * HA
 
 
+def _polygon_centroid(P):
+    x, y = P[:, 0], P[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    c = x * yn - xn * y
+    a = 3.0 * c.sum()
+    return np.array([((x + xn) * c).sum() / a, ((y + yn) * c).sum() / a])
+
+
+def _poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm):
+    """Per cell (Lh, 2): centroid of the in-plane stress sum S_xx + S_yy over the cell's
+    wall (reference-area weighted, deformed positions) minus the deformed hole centroid.
+    The wall's Poisson axial stress is nu (S_xx + S_yy): this is where its force acts
+    relative to the gel core (0 for a centred hole by symmetry)."""
+    n = X.shape[0]
+    ue = U.reshape(n, 2)[Q]
+    F = np.einsum("mnk,mgan->mgka", ue, dN) + np.eye(2)
+    E = 0.5 * (np.einsum("mgki,mgkj->mgij", F, F) - np.eye(2))
+    Ev = np.stack([E[..., 0, 0], E[..., 1, 1], 2.0 * E[..., 0, 1]], -1)
+    Sv = Ev @ Dm.T
+    ss = ((Sv[..., 0] + Sv[..., 1]) * w).sum(1)
+    x = X + U.reshape(n, 2)
+    xc = x[Q].mean(1)
+    out = np.zeros((len(loops), 2))
+    for i, lp in enumerate(loops):
+        sel = qcell == i
+        out[i] = (ss[sel, None] * xc[sel]).sum(0) / ss[sel].sum() - _polygon_centroid(x[lp])
+    return out
+
+
 def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL,
-                     moments=None):
+                     moments=None, poisson=None):
     """Plane-strain SVK (E = 1) wall energy of each cell per unit hole area when every
     hole of the row has the area A_h (1 + s)^2, for s in ``s_values`` (continuation
     in the given order from s = 0). Returns (len(s_values), Lh); NaN rows from the first
     strain at which Newton lost the path (buckling of a thin wall). ``moments``: a list
-    that receives ``_moments`` (first three terms) of the field at every s."""
+    that receives ``_moments`` (first three terms) of the field at every s; ``poisson``
+    one that receives ``_poisson_offsets`` (Lh, 2) at every s."""
     X, Q, qcell, loops = _row_mesh(cells, D, outer, N, n_r)
     Q = _orient(X, Q)
     dN, w = _q4_grads(X, Q)
@@ -455,12 +485,16 @@ def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL,
         out[k] = [W[qcell == i].sum() / A0[i] for i in range(nh)]
         if moments is not None:
             moments.append(_moments(X, Q, qcell, U.reshape(n, 2), D, outer, nh)[:3])
+        if poisson is not None:
+            poisson.append(_poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm))
     return out
 
 
 def solve_row_nonlinear(cells, D, outer, nu):
-    """Hoop constants (A_h, k11, c1, c2, c3) per cell of one row section, then the linear
-    solve's lateral-stretch data (rho_x, rho_y, rw_x, rw_y, Iw_x, Iw_y; ``solve_row``).
+    """Hoop constants (A_h, k11, c1, c2, c3) per cell of one row section, the linear
+    solve's lateral-stretch data (rho_x, rho_y, rw_x, rw_y, Iw_x, Iw_y; ``solve_row``),
+    then the Poisson-force offsets (dx1, dx2, dy1, dy2): delta = d1 sigma + d2 sigma^2
+    (mm, ``_poisson_offsets``) at hole strain sigma.
 
     The wall correction energy per unit hole area at axial stretch lam is exactly
     tau^4 W_ps(s / tau) (plane-strain SVK energy of the wall at hole strain
@@ -477,11 +511,22 @@ def solve_row_nonlinear(cells, D, outer, nu):
     lin = solve_row(cells, D, outer, nu)
     s0 = 1e-3
     Wn = nonlinear_energy(cells, D, outer, nu, (-s0,) + S_FIT_NEG)
-    mom = []
-    Wp = nonlinear_energy(cells, D, outer, nu, (s0,) + S_FIT_POS, moments=mom)
+    mom, poi = [], []
+    Wp = nonlinear_energy(cells, D, outer, nu, (s0,) + S_FIT_POS, moments=mom, poisson=poi)
     s_all = np.array(S_FIT_NEG + S_FIT_POS)
     Wall = np.concatenate([Wn[1:], Wp[1:]])
-    out = np.zeros((len(cells), 11))
+    out = np.zeros((len(cells), 15))
+    # Poisson-force offsets: delta(sigma) = d1 sigma + d2 sigma^2 per axis (least squares
+    # through 0 over the converged positive strains; a thin wall that lost the path
+    # keeps the strains before it)
+    sp_ = np.array((s0,) + S_FIT_POS)
+    okp = np.all(np.isfinite(Wp), axis=1)[:len(poi)]
+    Vd = np.stack([sp_[:len(poi)], sp_[:len(poi)] ** 2], 1)[okp]
+    Pd = np.array(poi)[okp]                       # (k, Lh, 2)
+    for i in range(len(cells)):
+        for a in range(2):
+            if Vd.shape[0] >= 3:
+                out[i, 11 + 2 * a:13 + 2 * a] = np.linalg.lstsq(Vd, Pd[:, i, a], rcond=None)[0]
     for i in range(len(cells)):
         c0 = 0.5 * (Wn[0, i] + Wp[0, i]) / s0 ** 2      # 1/2 k11 of the Q4 mesh
         r = Wall[:, i] / (c0 * s_all ** 2) - 1.0
@@ -491,7 +536,7 @@ def solve_row_nonlinear(cells, D, outer, nu):
         V = np.stack([s_all, s_all ** 2, s_all ** 3], 1)
         c, *_ = np.linalg.lstsq(V[ok], r[ok], rcond=None)
         out[i, :5] = (lin[i, 0], lin[i, 2], c[0], c[1], c[2])
-        out[i, 5:] = lin[i, 5:]
+        out[i, 5:11] = lin[i, 5:]
     # lever-arm terms: the linear per-hole coefficients scaled by the nonlinear secant
     # of the collective field at S_STAR (measured on the 16 / 17 mm pair at s = 0.3:
     # column widths 1.0985 / 1.1223 nonlinear, FEM 1.103 / 1.126; the linear mode

@@ -37,28 +37,28 @@ ROM_SUBSTEPS = 24
 #: (case, protocol, quantity) -> measured relative error of the ROM (at the time of
 #: writing; see experiments/rom_vs_fem.py for the table and what would close the gap)
 #: Why (measured; experiments/rom_vs_fem.py prints the table, the issue note has it):
-#: the section law itself is close (long-block interior rotation within 2.4 %,
-#: test_interior_rotation_matches_long_block_fem), the misses are the ends. The FEM's
-#: bending angle is the least-squares plane of the whole top face, which carries the
-#: gels' free-top bulge (2.5 mm above the wall top at pH 8, 0.15 mm after unloading:
-#: the frame's own top tilt barely changes on unloading, the face's drops by 0.4 deg);
-#: the ROM's end-zone model (two constants fitted on single columns) gets that bulge's
-#: tilt within ~0.1 deg on two-column blocks and not at all on the eccentric curling
-#: cores. The stubby 2 x 4 block (length = width) is 13 % too stiff when glassy (3D
-#: clamp and shear-lag effects a rod does not have); the slender 1 x 8 column is within
-#: 0.3 % (rubbery) and 3.4 % (glassy). The two-column references are 3 mm meshes (finer
-#: ones do not converge), ~2 % short of converged by the long block's mesh trend.
+#: the section law itself is close (long-block interior rotation within 0.5 %,
+#: test_interior_rotation_matches_long_block_fem; curling column 4.6 % low), the misses
+#: are the ends. The FEM's bending angle is the least-squares plane of the whole top
+#: face, which carries the gels' free-top bulge (2.5 mm above the wall top at pH 8,
+#: 0.15 mm after unloading); without its end zones the ROM's angle barely changes on
+#: unloading (locked: B2x4 1.349 -> 1.340 deg) while the FEM's face drops 1.396 -> 0.994;
+#: the ROM's rod plus its end-zone wall offsets give the FEM's wall-top tilt within
+#: 0.06 deg, but its gel-bulge tilt is ~25 % too large at pH 8 and ~40 % too large after
+#: unloading on two-column blocks (5x on the curling column: the gel top sinks back into
+#: the locked wall far less in the FEM than the shear-lag bar model has it). The stubby 2 x 4 block (length = width) is 13 % too stiff when glassy
+#: (3D clamp and shear-lag effects a rod does not have); the slender 1 x 8 column is
+#: within 0.3 % (rubbery) and 3.4 % (glassy). The two-column references are 3 mm meshes
+#: (finer ones do not converge), ~2 % short of converged by the long block's mesh trend.
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
-    ("B2x2", "table1", "angle"): 0.092,
-    ("B2x2", "unload", "angle"): 0.103,
-    ("B2x2", "unload", "tip"): 0.049,
-    ("B2x4", "table1", "angle"): 0.050,
-    ("B2x4", "unload", "angle"): 0.071,
-    ("B2x8", "table1", "angle"): 0.040,
-    ("B2x4t05", "table1", "angle"): 0.079,
-    ("B2x4t05", "unload", "angle"): 0.074,
-    ("C1x4d1", "table1", "angle"): 0.646,
-    ("C1x4d1", "unload", "angle"): 0.768,
+    ("B2x2", "table1", "angle"): 0.071,
+    ("B2x2", "unload", "angle"): 0.156,
+    ("B2x2", "unload", "tip"): 0.048,
+    ("B2x4", "unload", "angle"): 0.103,
+    ("B2x8", "unload", "angle"): 0.038,
+    ("B2x4t05", "table1", "angle"): 0.055,
+    ("B2x4t05", "unload", "angle"): 0.109,
+    ("C1x4d1", "unload", "angle"): 0.303,
     ("stiffness", "B2x4", "ratio"): 0.158,
 }
 
@@ -196,10 +196,10 @@ def test_interior_rotation_matches_long_block_fem():
     assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem)
 
 
-@pytest.mark.xfail(strict=True, reason="ROM interior rotation of the curling column 0.41 "
-                   "deg/layer, 16 % below the FEM's 0.489 at 2 mm (0.472 at 2.5 mm: the FEM "
-                   "itself still moves 3.5 % there); the lever arms agree (1.188 vs 1.183), "
-                   "the reference-fibre curvature does not (measured)")
+@pytest.mark.xfail(strict=True, reason="ROM interior rotation of the curling column 0.466 "
+                   "deg/layer, 4.6 % below the FEM's 0.489 at 2 mm (0.472 at 2.5 mm: the FEM "
+                   "itself still moves 3.5 % there); was 16 % below before the wall's Poisson "
+                   "force moved to its in-plane stress centroid (measured)")
 def test_curling_interior_rotation_matches_long_column_fem():
     """The same for a long curling column (asymmetric frustum cores, turning toward -y):
     the ROM (4 elements per unit, chords of the middle units) against the FEM's finest
@@ -250,7 +250,7 @@ def test_cell_point_tangent_is_derivative_and_table_matches_exact():
         def f(l, table=True):
             return gel_cell_point(l, 0.1, c[1], c[2], c[3], c[4], Et, C0, gp, i0, w[0], w[1],
                                   w[2], w[3], PI, PIv, table, xH, 0.35)
-        ok, s, gam, P, k, _, _ = f(lam)
+        ok, s, gam, P, k, _, _, _ = f(lam)
         assert ok
         h = 1e-6
         fd = (f(lam + h)[3] - f(lam - h)[3]) / (2 * h)
