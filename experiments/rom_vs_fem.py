@@ -79,8 +79,9 @@ QUICK_CASES = ("B1x2", "B2x2", "B2x4", "C1x4d1")
 #: meshes of the long 2 x 16 block whose interior measures the section law
 #: (``long_block_interior_fem``; the block converges at 3.0 mm and coarser)
 LONG_MESHES = (3.5, 3.0)
-#: ... and of the long curling column (``long_curl_interior_fem``)
-LONG_CURL_MESHES = (2.5, 2.0)
+#: ... and of the long curling column (``long_curl_interior_fem``; 1.5 mm: 122k DOFs,
+#: 336 s, 1.7 GB: 0.4718 / 0.4886 / 0.4956 deg/layer at 2.5 / 2 / 1.5 mm)
+LONG_CURL_MESHES = (2.5, 2.0, 1.5)
 #: stiffness cases -> lateral tip force (N): a slender column (beam theory applies) and
 #: a stubby 2 x 4 block (L = width: 3D end effects of the clamp and the load)
 STIFF = {"B1x8": 2.0, "B2x4": 5.0}
