@@ -38,7 +38,7 @@ ROM_SUBSTEPS = 24
 #: writing; see experiments/rom_vs_fem.py for the table and what would close the gap)
 #: Why (measured; experiments/rom_vs_fem.py prints the table, the issue note has it):
 #: the section law itself is close (long-block interior rotation within 0.5 %,
-#: test_interior_rotation_matches_long_block_fem; curling column 6 % low), the misses
+#: test_interior_rotation_matches_long_block_fem; curling column 4.3 % low), the misses
 #: are the ends. The FEM's bending angle is the least-squares plane of the whole top
 #: face, which carries the gels' free-top bulge (2.5 mm above the wall top at pH 8,
 #: 0.15 mm after unloading); without its end zones the ROM's angle barely changes on
@@ -196,10 +196,11 @@ def test_interior_rotation_matches_long_block_fem():
     assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem)
 
 
-@pytest.mark.xfail(strict=True, reason="ROM interior rotation of the curling column 0.466 "
-                   "deg/layer, 6 % below the FEM's 0.496 at 1.5 mm (0.472 / 0.489 at 2.5 / 2 mm; "
+@pytest.mark.xfail(strict=True, reason="ROM interior rotation of the curling column 0.474 "
+                   "deg/layer, 4.3 % below the FEM's 0.496 at 1.5 mm (0.472 / 0.489 at 2.5 / 2 mm; "
                    "extrapolated 0.50-0.505); was 17 % below before the wall's Poisson force "
-                   "moved to its in-plane stress centroid (measured)")
+                   "moved to its in-plane stress centroid; the ROM's wall is ~10 % stiffer in "
+                   "bending than the FEM's (measured, see the issue note)")
 def test_curling_interior_rotation_matches_long_column_fem():
     """The same for a long curling column (asymmetric frustum cores, turning toward -y):
     the ROM (4 elements per unit, chords of the middle units) against the FEM's finest
@@ -210,8 +211,12 @@ def test_curling_interior_rotation_matches_long_column_fem():
     fine = min(runs, key=lambda r: r["mesh_size_mm"])
     sc = scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL, smp=REF["smp"])
     m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
-    for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
-        assert m.step(float(p), 360.0, 3600.0).ok
+    # the FEM run's own load history: Table 1's steps 1-6 (1 h each, pH 3 ... 8) as 4
+    # sub-ramps each (``experiments.rom_vs_fem.long_curl_interior_fem``'s time_split)
+    split = 4
+    pH = np.linspace(sc.ref_pH, 8.0, 6 * split + 1)[1:]
+    for p in pH:
+        assert m.step(float(p), 360.0, 3600.0 / split).ok
     X = m.node_positions_mm()[0, 0]
     d = np.diff(X, axis=0)
     ang = np.degrees(np.arctan2(d[:, 1], d[:, 2]))
