@@ -70,13 +70,13 @@ Poisson force. Pi_lam - W'_lam is the wall's axial force from its in-plane field
 where the in-plane stress sum is centred, not at the core: in the deformed eccentric
 cell the sum shifts toward the thick wall (plane-strain SVK solve of the 16.5 mm core
 0.25 mm off centre: -0.123 mm from the deformed hole centroid at hole strain 0.19; the
-FEM's eccentric column, with its bending: -0.161 / -0.172 mm at 2.5 / 1.5 mm). Each core therefore
-adds the moment W (Pi_lam - W'_lam) delta(sigma), delta = tau (d1 sigma + d2 sigma^2)
-the row solve's offset (``wall_modes._poisson_offsets``, pt_cc[p, 8:12]); residual
-only, like the lever arms (Newton iterations unchanged, measured). Measured: eccentric
-column interior 0.400 -> 0.451 deg/layer (FEM 0.469), long curling column 0.412 -> 0.466
-(FEM 0.472 / 0.489 / 0.496 at 2.5 / 2 / 1.5 mm), 2 x 16 block 0.3476 -> 0.3412 (FEM 0.3394
-mesh-corrected); centred holes in symmetric rows are unchanged.
+FEM's eccentric column, with its bending: -0.161 / -0.172 mm at 2.5 / 1.5 mm). Each core
+therefore adds the moment W (Pi_lam - W'_lam) delta(sigma), delta = tau (d1 sigma + d2
+sigma^2) the row solve's offset (``wall_modes._poisson_offsets``, pt_cc[p, 8:12]);
+residual only, like the lever arms (Newton iterations unchanged, measured). Measured:
+eccentric column interior 0.400 -> 0.451 deg/layer (FEM 0.469), long curling column
+0.412 -> 0.466 (FEM 0.472 / 0.489 / 0.496 at 2.5 / 2 / 1.5 mm), 2 x 16 block 0.3476 ->
+0.3412 (FEM 0.3394 mesh-corrected); centred holes in symmetric rows are unchanged.
 
 State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent) (lam and ds/dlam:
 a linear predictor for the next solve; the fibre's stress and condensed tangent, read
