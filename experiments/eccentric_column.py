@@ -12,7 +12,7 @@ The cause (FEM section at z = 80 mm: gel -403 N, wall +403 N of which 129 N is i
 Poisson force nu (S_xx + S_yy)): that Poisson force acts 0.16 mm off the core's centre
 toward the thick wall, where the ROM had lumped it at the core. With the offset from the
 row's nonlinear plane-strain solve (``_cell_law``, "Poisson force"): ROM 0.451 (-3.8 %;
-FEM at 1.5 mm: 0.4825, 340 s, the ROM 6.5 % below it, 4.9 % on the FEM's 24-ramp history).
+FEM at 1.5 mm: 0.4825, the ROM 6.5 % below it, 4.9 % on the FEM's 24-ramp history).
 """
 from __future__ import annotations
 
