@@ -77,7 +77,8 @@ class BendEnv(MorphEnv):
     ``section_law="confined" | "compliant"`` (the ROM's section law, targets included:
     "confined" holds each gel core at its reference lateral stretch, fast; "compliant"
     lets the cores expand against their walls, much closer to the full FEM (README,
-    "ROM vs full model") at about half the steps/s).
+    "ROM vs full model") at about half the steps/s). The ROM's Newton tolerance is
+    ``morph_env.presets.NEWTON_TOL`` (1e-9, tip within ~1 um of a tight solve).
 
     Default material preset ``"actuator"`` (validation gel Nv 0.10 + liu SMP, see
     ``morph_env.presets``): about +-80 deg with one column actuated. The paper set
