@@ -409,13 +409,6 @@ def interior_metrics(sc, mesh, x):
                 lateral_slope=float(np.mean(slopes)))
 
 
-def long_curl_interior_rom(Lv=16, xi_d=1.0, law="compliant", elements_per_unit=4):
-    """The ROM's interior rotation (deg/layer, chords of units 7 and 8 of 16) of the
-    long curling column at pH 8, 360 K."""
-    sc = scenes.curling_block(Lv, xi_d, Lh=1, xi_t_mm=0.0, gel=GEL, smp=SMP)
-    return dict(rot_deg_per_layer=interior_rotation_rom(sc, law, elements_per_unit))
-
-
 def interior_rotation_rom(sc, law="compliant", elements_per_unit=4):
     """The ROM's rotation (deg/layer, toward -y) between the chords of the two middle
     units of a curling-type column ``sc`` after Table 1's actuation (pH 8, 360 K)."""
@@ -427,21 +420,6 @@ def interior_rotation_rom(sc, law="compliant", elements_per_unit=4):
     ang = np.degrees(np.arctan2(d[:, 1], d[:, 2]))
     e, j = elements_per_unit, sc.Lv // 2
     return float(-(ang[j * e:(j + 1) * e].mean() - ang[(j - 1) * e:j * e].mean()))
-
-
-def long_block_interior_rom(Lh=2, xi_t=1.0, law="compliant"):
-    """The ROM's interior (relaxed at pH 8 / 360 K): rotation rate (deg/layer), the
-    curvature of reference fibres (kappa mu) and the axial strain."""
-    from solver.rom import RomModel
-    sc = scenes.bending_block(Lh, 8, xi_t, gel=GEL, smp=SMP)
-    m = RomModel(sc, equilibrium=True, section_law=law)
-    for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
-        m.step(float(p), 360.0, 3600.0)
-    m.step(8.0, 360.0, 1e6)
-    k = float(-m.curvature_per_mm()[0, 0, 8, 1])
-    X = m.node_positions_mm()[0, 0]
-    seg = np.linalg.norm(np.diff(X, axis=0), axis=1)
-    return dict(rot_deg_per_layer=math.degrees(k * sc.h_mm), strain=float(seg[8] / m.sec.Le - 1.0))
 
 
 def periodic_column_rom(d_mm=16.0, pH=8.0, T_K=360.0, law="compliant"):

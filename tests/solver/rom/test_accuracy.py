@@ -172,7 +172,7 @@ def test_long_column_strain_matches_periodic_fem():
 
 def _interior_rotation(reference_lever_arms=False):
     """The ROM's interior rotation (deg/layer) of the 2 x 8 block (16 / 17 mm cores)
-    relaxed at pH 8, 360 K (as ``experiments.rom_vs_fem.long_block_interior_rom``)."""
+    relaxed at pH 8, 360 K (as ``experiments.rom_vs_fem.periodic_block_rom``)."""
     from solver.rom import RomModel
     sc = scenes.bending_block(2, 8, 1.0, gel=GEL, smp=REF["smp"])
     m = RomModel(sc, equilibrium=True, section_law="compliant")
