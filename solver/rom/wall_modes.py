@@ -355,14 +355,18 @@ def _q4_grads(X, Q):
     return np.einsum("mgab,gbn->mgan", Ji, dNr), det
 
 
-def _svk_plane(U, Q, dN, w, Dm, want_K):
-    """Plane-strain St Venant-Kirchhoff (E = 1): element energies, forces, tangents."""
-    ue = U[Q]
-    H = np.einsum("mnk,mgan->mgka", ue, dN)
-    F = H + np.eye(2)
+def _svk_stress(U, Q, dN, Dm):
+    """Per Gauss point of every quad: deformation gradient F, Green-Lagrange strain and
+    plane-strain SVK PK2 stress (E = 1) in Voigt form (xx, yy, 2xy / xy)."""
+    F = np.einsum("mnk,mgan->mgka", U[Q], dN) + np.eye(2)
     E = 0.5 * (np.einsum("mgki,mgkj->mgij", F, F) - np.eye(2))
     Ev = np.stack([E[..., 0, 0], E[..., 1, 1], 2.0 * E[..., 0, 1]], -1)
-    Sv = Ev @ Dm.T
+    return F, Ev, Ev @ Dm.T
+
+
+def _svk_plane(U, Q, dN, w, Dm, want_K):
+    """Plane-strain St Venant-Kirchhoff (E = 1): element energies, forces, tangents."""
+    F, Ev, Sv = _svk_stress(U, Q, dN, Dm)
     W = 0.5 * np.einsum("mgi,mgi,mg->m", Ev, Sv, w)
     B = np.zeros(dN.shape[:2] + (3, 4, 2))
     for k in range(2):
@@ -373,7 +377,7 @@ def _svk_plane(U, Q, dN, w, Dm, want_K):
     fe = np.einsum("mgin,mgi,mg->mn", B, Sv, w)
     if not want_K:
         return W, fe, None
-    S = np.empty(E.shape)
+    S = np.empty(F.shape)
     S[..., 0, 0] = Sv[..., 0]
     S[..., 1, 1] = Sv[..., 1]
     S[..., 0, 1] = S[..., 1, 0] = Sv[..., 2]
@@ -413,11 +417,7 @@ def _poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm):
     The wall's Poisson axial stress is nu (S_xx + S_yy): this is where its force acts
     relative to the gel core (0 for a centred hole by symmetry)."""
     n = X.shape[0]
-    ue = U.reshape(n, 2)[Q]
-    F = np.einsum("mnk,mgan->mgka", ue, dN) + np.eye(2)
-    E = 0.5 * (np.einsum("mgki,mgkj->mgij", F, F) - np.eye(2))
-    Ev = np.stack([E[..., 0, 0], E[..., 1, 1], 2.0 * E[..., 0, 1]], -1)
-    Sv = Ev @ Dm.T
+    Sv = _svk_stress(U.reshape(n, 2), Q, dN, Dm)[2]
     ss = ((Sv[..., 0] + Sv[..., 1]) * w).sum(1)
     x = X + U.reshape(n, 2)
     xc = x[Q].mean(1)
@@ -517,16 +517,13 @@ def solve_row_nonlinear(cells, D, outer, nu):
     Wall = np.concatenate([Wn[1:], Wp[1:]])
     out = np.zeros((len(cells), 15))
     # Poisson-force offsets: delta(sigma) = d1 sigma + d2 sigma^2 per axis (least squares
-    # through 0 over the converged positive strains; a thin wall that lost the path
-    # keeps the strains before it)
-    sp_ = np.array((s0,) + S_FIT_POS)
-    okp = np.all(np.isfinite(Wp), axis=1)[:len(poi)]
-    Vd = np.stack([sp_[:len(poi)], sp_[:len(poi)] ** 2], 1)[okp]
-    Pd = np.array(poi)[okp]                       # (k, Lh, 2)
-    for i in range(len(cells)):
-        for a in range(2):
-            if Vd.shape[0] >= 3:
-                out[i, 11 + 2 * a:13 + 2 * a] = np.linalg.lstsq(Vd, Pd[:, i, a], rcond=None)[0]
+    # through 0 over the positive strains; ``poi`` holds the converged ones only, so a
+    # thin wall that lost the path keeps the strains before it)
+    s_pos = np.array((s0,) + S_FIT_POS)[:len(poi)]
+    if len(poi) >= 3:
+        Vd = np.stack([s_pos, s_pos ** 2], 1)
+        d = np.linalg.lstsq(Vd, np.array(poi).reshape(len(poi), -1), rcond=None)[0]
+        out[:, 11:15] = d.reshape(2, len(cells), 2).transpose(1, 2, 0).reshape(len(cells), 4)
     for i in range(len(cells)):
         c0 = 0.5 * (Wn[0, i] + Wp[0, i]) / s0 ** 2      # 1/2 k11 of the Q4 mesh
         r = Wall[:, i] / (c0 * s_all ** 2) - 1.0
