@@ -2,7 +2,7 @@
 
 Public API:
     simulate_rom(scene, protocol=None, *, elements_per_unit=2, equilibrium=True,
-                 time_substeps=12, ramp=False, end_zones=None,
+                 time_substeps=12, ramp=False, end_zones=False,
                  **RomModel_options) -> solver.result.Result
     RomModel(scene, *, batch_size=1, elements_per_unit=2, equilibrium=False, ...)
         reset(indices=None), step(pH_per_zone, T_per_zone, dt_s, tip_force_N=None,
@@ -25,7 +25,7 @@ Model (design fixed by the architect, details documented per module):
     fibres linear in the engineering strain;
   - 'compliant' (``simulate_rom``'s default; ``_cell_law``, ``wall_modes``): each gel
     fibre expands laterally against the nonlinear plane-strain response of its cell's
-    wall (a per-row FE solve, cached), one lateral unknown per fibre condensed out,
+    wall (a per-row FE solve, cached), one lateral unknown per core condensed out,
     the wall's hoop part through the SMP's Prony law, wall fibres St Venant-Kirchhoff
     on the Green-Lagrange strain (the FEM's law). Matches the FEM's periodic
     long-column strain and curvature to ~0.5 % / ~3 %, where the confined law is 65 %

@@ -244,6 +244,14 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
 
 
 @njit(cache=True, inline="always")
+def _free_tau(lam, nu):
+    """The wall's free Poisson contraction at axial stretch lam, 1/2 (tau^2 - 1) =
+    -nu E_zz, clamped to 0.1 where it would vanish (lever arms and Poisson offsets)."""
+    t = 1.0 - nu * (lam * lam - 1.0)
+    return math.sqrt(t) if t > 0.01 else 0.1
+
+
+@njit(cache=True, inline="always")
 def _core_mean_mode(k00, k0x, k0y, kxx, kxy, kyy, W, Sx, Sy, dP):
     """Section tangent minus a core's rank-one mean mode: dP / W (sum w v)(sum w v)^T,
     v = (1, y, -x) in the (eps, Kx, Ky) order of the sums, dP = P_fix - P_cond."""
@@ -292,8 +300,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                 awy += pt_cc[p, 6]
                 sy += pt_cc[p, 7] * sp
         if awx > 0.0 or awy > 0.0:
-            tq = 1.0 - nu * eps * (2.0 + eps)
-            tau0 = math.sqrt(tq) if tq > 0.01 else 0.1
+            tau0 = _free_tau(1.0 + eps, nu)
             mux = tau0 + sx / awx if awx > 0.0 else tau0
             muy = tau0 + sy / awy if awy > 0.0 else tau0
             if not (0.2 < mux < 5.0):
@@ -385,8 +392,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     # the wall's Poisson force acts at its in-plane stress centroid, off
                     # the core's centre in an eccentric or unequal row (module doc,
                     # "Poisson force"); residual only, like the lever arms
-                    tb = 1.0 - nu * (lam_bar * lam_bar - 1.0)
-                    tb = math.sqrt(tb) if tb > 0.01 else 0.1
+                    tb = _free_tau(lam_bar, nu)
                     sgm = sl / tb
                     FpW = grp_W * (grp_sg - Wl) * tb * sgm
                     Mx += FpW * (pt_cc[p, 10] + pt_cc[p, 11] * sgm)

@@ -304,8 +304,9 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
     g_t = np.zeros((n_g, 3))
     hs_s = np.empty((n_sh, 3, nb))
     hs_t = np.zeros((n_sh, 3, nb))
-    cq_s = np.empty((n_pts, 6))
-    cq_t = np.zeros((n_pts, 6))     # wall points never write a lateral state
+    n_cq = cq_c_all.shape[2]
+    cq_s = np.empty((n_pts, n_cq))
+    cq_t = np.zeros((n_pts, n_cq))  # wall points never write a lateral state
     cqh_s = np.empty((n_pts, nb))
     cqh_t = np.zeros((n_pts, nb))
     pH_end = np.empty(n_cells)
