@@ -39,6 +39,14 @@ cell centre (bending blocks unchanged); for the eccentric curling core the thin 
 pulled down most, so the wall top tilts against the bending (FEM, 1 x 4 curling column
 at pH 8: wall top 0.72 deg below the ROM's rod; a uniform offset about the wall's
 centroid had it 1.2 deg above, and the face angle 75 % high, now 2 %).
+The FEM fits the face plane to the *deformed* nodes, which the cores have pushed out
+laterally (~11 % at pH 8, held by the locked wall after unloading), so an offset pattern
+tilts it by its reference slope over the top section's lateral stretch mu; the ROM
+divides its slopes by the mu of its own deformed lever arms (``_cell_law``). Measured
+(``python -m experiments.rom_vs_fem``, 48 sub-steps), angle errors after Table 1 /
+after unloading: B2x2 6.1 / 16.8 -> 4.8 / 1.6 %, B2x4 2.0 / 11.2 -> 1.3 / 5.0 %, B2x8
+1.0 / 4.6 -> 0.7 / 2.0 %, xi_t 0.5 4.7 / 11.8 -> 4.0 / 5.2 %, curling column 0.3 /
+34.0 -> 1.7 / 17.8 %. Single columns (no tilt) and the fitted constants are unchanged.
 
 BETA_TOP and BETA_BASE are the two constants of this model, fitted to the FEM's single
 columns (bending_block(1, Lv) with Lv = 2, 4, 8: 16 mm cores in 20 mm frames, validation
@@ -58,6 +66,7 @@ import math
 import numpy as np
 
 from ..materials import _smp_kernels as _smpk
+from ._cell_law import _free_tau
 from .gel_tables import confined_stress
 
 BETA_TOP = 6.0
@@ -221,12 +230,34 @@ class EndZones:
                  for i, c in enumerate(per)) / self.Iu
         sv = sum((c["Ag"] * self.dg[i] + c["Aw"] * self.dw[i]) * c["yg"]
                  for i, c in enumerate(per)) / self.Iv
+        # the FEM fits the face plane in deformed coordinates: per unit offset the slope
+        # is the reference one over the top section's lateral stretch (module doc)
+        mux, muy = self._lateral_stretch()
+        su, sv = su / mux, sv / muy
         pb = self.cols[1]["per"]
         wts = np.array([c["Ag"] + c["Aw"] for c in pb])
         ub = float((wts * self.ub).sum() / wts.sum())
         xs = np.array([c["cx"] for c in pb])
         rb = float((wts * xs * self.ub).sum() / (wts * xs * xs).sum()) if len(pb) > 1 else 0.0
         return dwm, su, sv, ub, rb
+
+    def _lateral_stretch(self):
+        """(mu_x, mu_y): the top element's mean lateral stretch along the section's x and
+        y axes, from the same formula as the kernel's deformed lever arms
+        (``_cell_law``, "Lever arms"): tau(eps) + sum beta s / sum alpha over its gel
+        points."""
+        m, s = self.m, self.m.sec
+        pts = np.arange(s.pt_off[self.g_top], s.pt_off[self.g_top + 1])
+        w = np.abs(s.pt_ws[pts]) + s.pt_wg[pts]
+        eps = float((w * m._e[0, pts]).sum() / w.sum())
+        tau = _free_tau(1.0 + eps, self._smp.nu)
+        gel = pts[s.pt_wg[pts] > 0]
+        cc, sp = m.pt_cc[gel], m._cq[0, gel, 1]
+        mu = [tau + (cc[:, b] * sp).sum() / cc[:, a].sum() if cc[:, a].sum() > 0 else tau
+              for a, b in ((4, 5), (6, 7))]
+        if self.planar and s.plane == "yz":      # the planar kernel's x is then y
+            mu = mu[::-1]
+        return tuple(x if 0.2 < x < 5.0 else 1.0 for x in mu)
 
     def _base_motion(self):
         _, _, _, ub, rb = self.corrections()

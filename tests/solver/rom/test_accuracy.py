@@ -42,23 +42,24 @@ ROM_SUBSTEPS = 24
 #: are the ends. The FEM's bending angle is the least-squares plane of the whole top
 #: face, which carries the gels' free-top bulge (2.5 mm above the wall top at pH 8,
 #: 0.15 mm after unloading); without its end zones the ROM's angle barely changes on
-#: unloading (locked: B2x4 1.349 -> 1.340 deg) while the FEM's face drops 1.396 -> 0.994;
-#: the ROM's rod plus its end-zone wall offsets give the FEM's wall-top tilt within
-#: 0.06 deg, but its gel-bulge tilt is ~25 % too large at pH 8 and ~40 % too large after
-#: unloading on two-column blocks (5x on the curling column: the gel top sinks back into
-#: the locked wall far less in the FEM than the shear-lag bar model has it). The stubby 2 x 4 block (length = width) is 13 % too stiff when glassy
+#: unloading (locked: B2x4 1.349 -> 1.340 deg) while the FEM's face drops 1.396 -> 0.994
+#: (its wall-only top stays at 1.086 -> 1.085). The end-zone tilt is taken in deformed
+#: lateral coordinates like the FEM's plane fit (over the top section's lateral stretch,
+#: ~1.1); what remains is the gel bulge's distribution on the face (a linear 3D solve,
+#: experiments/end_zone_linear3d.py, gets the wall top within 0.02 deg but under-predicts
+#: the unloading change by 25 %: a large-strain effect) and, on the curling column, the
+#: gel top sinking back into the locked wall far less in the FEM than in the shear-lag
+#: bar model. The stubby 2 x 4 block (length = width) is 13 % too stiff when glassy
 #: (3D clamp and shear-lag effects a rod does not have); the slender 1 x 8 column is
 #: within 0.3 % (rubbery) and 3.4 % (glassy). The two-column references are 3 mm meshes
 #: (finer ones do not converge), ~2 % short of converged by the long block's mesh trend.
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
-    ("B2x2", "table1", "angle"): 0.071,
-    ("B2x2", "unload", "angle"): 0.156,
+    ("B2x2", "table1", "angle"): 0.058,
     ("B2x2", "unload", "tip"): 0.048,
-    ("B2x4", "unload", "angle"): 0.103,
-    ("B2x8", "unload", "angle"): 0.038,
-    ("B2x4t05", "table1", "angle"): 0.055,
-    ("B2x4t05", "unload", "angle"): 0.109,
-    ("C1x4d1", "unload", "angle"): 0.303,
+    ("B2x4", "unload", "angle"): 0.040,
+    ("B2x4t05", "table1", "angle"): 0.048,
+    ("B2x4t05", "unload", "angle"): 0.044,
+    ("C1x4d1", "unload", "angle"): 0.141,
     ("stiffness", "B2x4", "ratio"): 0.158,
 }
 

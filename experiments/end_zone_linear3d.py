@@ -1,0 +1,211 @@
+"""Can a linear-elastic 3D end zone explain the FEM's top-face tilt? (a diagnostic)
+
+The ROM's remaining misses against the FEM (``experiments/rom_vs_fem.py``) are the
+free top: the FEM's bending angle is the least-squares plane of the whole top face, and
+the gel bulge and the wall's pull-down near that face tilt it away from the rod's
+section (B2x4 after Table 1: face 1.396 deg, wall-only top 1.086, the ROM's rod 1.349;
+after unloading the locked wall top stays at 1.085 while the face drops to 0.994).
+
+This script solves the free-top boundary layer as a *linear* 3D problem with
+scikit-fem, independently of both models: a 2 x 8 block of the case's cells (3 mm hex
+mesh of ``solver.fem``, clamped base), isotropic linear gel (E_g, nu_g) and wall
+(E_w, 0.35), loaded by a unit isotropic eigenstrain in the gel of one column at a time.
+The end correction is each top plane (whole face, gel only, wall only; weighted
+least-squares planes like the FEM's) minus the interior's plane-section kinematics
+(sections at z = 3h..5h, extrapolated linearly to the top). Superposing the columns'
+cases with the eigenstrains that reproduce the ROM's interior gel forces N* gives the
+linear prediction of (face - rod) after Table 1 (rubbery wall: bounds E_w = E_inf
+fully relaxed and the 60 s reading) and of its change on unloading (glassy wall,
+Delta N*), beside the FEM's and the ROM end-zone model's.
+
+    python -m experiments.end_zone_linear3d [--out experiments/results/end_zone_linear3d.json]
+
+Reads the FEM cache of ``rom_vs_fem`` (no FEM run). ~2 min on the dev machine.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from experiments import rom_vs_fem as R
+from solver import scenes
+
+CASES = ("B2x4", "B2x8", "B2x4t05")
+LOCAL_LV = 8
+MESH_MM = 3.0
+NU_GEL = (0.25, 0.4)
+NU_WALL = 0.35
+
+
+def local_block(Lh, xi_t):
+    from skfem import Basis, ElementHex1, ElementVector, MeshHex
+    from solver.fem._verify import VTK_TO_SKFEM_HEX
+    from solver.fem.simulate import scene_mesh
+    sc = scenes.bending_block(Lh, LOCAL_LV, xi_t, gel=R.GEL, smp=R.SMP)
+    mesh = scene_mesh(sc, MESH_MM)
+    m = MeshHex(mesh.nodes.T.copy(), np.asarray(mesh.hexes)[:, VTK_TO_SKFEM_HEX].T.copy())
+    return sc, mesh, Basis(m, ElementVector(ElementHex1()), intorder=3)
+
+
+def unit_cases(sc, mesh, basis, Eg, nug, Ew):
+    """Per column i: vertex displacements (n, 3) under a unit isotropic eigenstrain of
+    gel i, and the interior gel forces of all columns (N, compression positive)."""
+    from skfem import BilinearForm, LinearForm, asm, condense, solve
+    from skfem.helpers import ddot, div, sym_grad, trace
+    from skfem.models.elasticity import lame_parameters
+    gel = mesh.region == 0
+    lam, mu = lame_parameters(np.where(gel, Eg, Ew), np.where(gel, nug, NU_WALL))
+    nq = basis.X.shape[1]
+    lq, mq = np.repeat(lam[:, None], nq, 1), np.repeat(mu[:, None], nq, 1)
+
+    @BilinearForm
+    def a(u, v, w):
+        e = sym_grad(u)
+        return 2 * w["mu"] * ddot(e, sym_grad(v)) + w["lam"] * trace(e) * div(v)
+
+    @LinearForm
+    def load(v, w):
+        return w["s"] * (3 * w["lam"] + 2 * w["mu"]) * div(v)
+
+    K = asm(a, basis, mu=mq, lam=lq)
+    fixed = basis.get_dofs(lambda x: np.abs(x[2]) < 1e-9).all()
+    col = np.array([sc.cells[c].column for c in mesh.cell_index])
+    zc = mesh.nodes[mesh.hexes, 2].mean(axis=1)
+    mid = (zc > 3 * sc.h_mm) & (zc < 5 * sc.h_mm)
+    out = []
+    for i in range(sc.Lh):
+        s = (gel & (col == i)).astype(float)
+        u = solve(*condense(K, asm(load, basis, s=np.repeat(s[:, None], nq, 1), lam=lq, mu=mq),
+                            D=fixed))
+        G = basis.interpolate(u).grad
+        e = 0.5 * (G + np.transpose(G, (1, 0, 2, 3)))
+        tr = e[0, 0] + e[1, 1] + e[2, 2] - 3 * s[:, None]
+        szz = lam[:, None] * tr + 2 * mu[:, None] * (e[2, 2] - s[:, None])
+        N = [-(szz[sel] * basis.dx[sel]).sum() / (2 * sc.h_mm)
+             for sel in (mid & gel & (col == j) for j in range(sc.Lh))]
+        out.append((u[basis.nodal_dofs].T, np.array(N)))
+    return out
+
+
+def _plane(X, U, nodes, w):
+    """Mean axial displacement and the weighted least-squares slope du_z/dX."""
+    x = X[nodes, 0] - (w * X[nodes, 0]).sum() / w.sum()
+    uz = U[nodes, 2]
+    return (w * uz).sum() / w.sum(), (w * x * uz).sum() / (w * x * x).sum()
+
+
+def end_corrections(sc, mesh, U):
+    """{face, gel, wall: (offset mm, tilt rad)} of the top planes minus the interior's
+    plane sections extrapolated to the top."""
+    from solver.fem.simulate import _face_quads, plane_weights
+    X, L = mesh.nodes, sc.length_mm
+    zs = [j * sc.h_mm for j in range(3, 6)]
+    sec = np.array([_plane(X, U, *plane_weights(X, _face_quads(mesh, z))) for z in zs])
+    rod = [np.polyval(np.polyfit(zs, sec[:, k], 1), L) for k in (0, 1)]
+    planes = {"face": plane_weights(X, _face_quads(mesh, L))}
+    for reg, name in ((0, "gel"), (1, "wall")):
+        planes[name] = R._region_plane(mesh, L, reg)[:2]
+    return {k: np.array(_plane(X, U, *p)) - rod for k, p in planes.items()}
+
+
+def rom_states(case):
+    """The ROM (compliant law, end zones) after Table 1 and after unloading: N* per
+    column, gel tangent modulus, rod and face angles."""
+    from solver.rom import RomModel
+    from solver.rom.end_zones import EndZones
+    sc = R.make_scene(case)
+    model = RomModel(sc, elements_per_unit=2, equilibrium=True, section_law="compliant")
+    ez = EndZones(model)
+    nz, n = sc.n_zones, R.ROM_SUBSTEPS
+    proto = scenes.lock_and_unload()
+    pH0, T0 = np.full(nz, float(sc.ref_pH)), proto.steps[0].T_per_zone(nz)
+    out = []
+    for k, st in enumerate(proto.steps):
+        pH1, T1 = st.pH_per_zone(nz), st.T_per_zone(nz)
+        for a in np.arange(1, n + 1) / n:
+            s = model.step(pH0 + a * (pH1 - pH0), T0 + (a - 0.5 / n) * (T1 - T0),
+                           st.duration_s / n)
+            if not s.ok:
+                raise RuntimeError(f"ROM step failed: {case} step {k}")
+            ez.update(st.duration_s / n, model.temperatures_K()[0])
+        pH0, T0 = pH1, T1
+        if k in (6, 7):
+            top = ez._element(0, ez._prony(1.0, model.temperatures_K()[0])[2])
+            Ag = sum(c["Ag"] for c in ez.cols[0]["per"])
+            out.append(dict(Nstar=ez.Nstar.tolist(), Eg=sum(t[1] for t in top) / Ag,
+                            rod=float(model.bending_angle_deg()[0, 0]), face=ez.tip()[2]))
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="experiments/results/end_zone_linear3d.json")
+    ap.add_argument("--fem-cache", default="experiments/results/rom_vs_fem_fem_cache.json")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    cache = json.loads(Path(args.fem_cache).read_text())
+    from solver.materials import smp_modulus_MPa
+    from solver.materials.smp_params import get_smp_preset
+    E_hot = {"relaxed": get_smp_preset(R.SMP).E_inf_MPa,
+             "60 s": float(smp_modulus_MPa(360.0, R.SMP))}
+    E_cold = float(smp_modulus_MPa(295.0, R.SMP))
+    rows, blocks = [], {}
+    print(f"{'case':8s} {'':18s} {'face-rod T1':>11s} {'change unl.':>11s} "
+          f"{'wall-rod T1':>11s} {'wall chg':>9s}")
+    for case in CASES:
+        spec = R.CASES[case]
+        fem = cache[f"{case}@3"]["steps"]
+        t1, un = rom_states(case)
+        f_face, f_wall = fem[6]["angle_deg"] - t1["rod"], fem[6]["wall_top_angle_deg"] - t1["rod"]
+        f_chg = (fem[7]["angle_deg"] - un["rod"]) - f_face
+        f_wchg = (fem[7]["wall_top_angle_deg"] - un["rod"]) - f_wall
+        row = dict(case=case, fem=dict(face_minus_rod_table1=f_face, change_unload=f_chg,
+                                       wall_minus_rod_table1=f_wall, wall_change_unload=f_wchg),
+                   rom_end_zones=dict(face_minus_rod_table1=t1["face"] - t1["rod"],
+                                      change_unload=(un["face"] - un["rod"]) -
+                                      (t1["face"] - t1["rod"])),
+                   rom_state=dict(table1=t1, unload=un), linear3d={})
+        print(f"{case:8s} {'FEM':18s} {f_face:+11.3f} {f_chg:+11.3f} {f_wall:+11.3f} {f_wchg:+9.3f}")
+        print(f"{case:8s} {'ROM end zones':18s} {row['rom_end_zones']['face_minus_rod_table1']:+11.3f} "
+              f"{row['rom_end_zones']['change_unload']:+11.3f}")
+        key = spec["xi_t"]
+        if key not in blocks:
+            blocks[key] = local_block(spec["Lh"], spec["xi_t"])
+        sc, mesh, basis = blocks[key]
+        dN = np.array(un["Nstar"]) - np.array(t1["Nstar"])
+        for nug in NU_GEL:
+            pred = {}
+            for tag, Eg, Ew, load in [(f"T1 E_w {k}", t1["Eg"], E, t1["Nstar"])
+                                      for k, E in E_hot.items()] + \
+                                     [("unload", un["Eg"], E_cold, dN)]:
+                cs = unit_cases(sc, mesh, basis, Eg, nug, Ew)
+                M = np.column_stack([N for _, N in cs])
+                e = np.linalg.solve(M, np.asarray(load, float))
+                corr = sum(ei * np.array([v for v in end_corrections(sc, mesh, U).values()])
+                           for ei, (U, _) in zip(e, cs))
+                pred[tag] = {k: dict(offset_mm=float(c[0]), tilt_deg=math.degrees(c[1]))
+                             for k, c in zip(("face", "gel", "wall"), corr)}
+            row["linear3d"][f"nu_gel {nug}"] = pred
+            for k in E_hot:
+                p = pred[f"T1 E_w {k}"]
+                print(f"{case:8s} lin3D nu {nug} {k:7s} {p['face']['tilt_deg']:+11.3f} "
+                      f"{pred['unload']['face']['tilt_deg']:+11.3f} {p['wall']['tilt_deg']:+11.3f} "
+                      f"{pred['unload']['wall']['tilt_deg']:+9.3f}", flush=True)
+        rows.append(row)
+    out = dict(description="free-top end correction (deg, top plane minus the rod's "
+                           "section): FEM (cache, 3 mm) and ROM (compliant law) against a "
+                           "linear-elastic 3D boundary-layer solve (scikit-fem, 2 x 8 local "
+                           "block, 3 mm); command: python -m experiments.end_zone_linear3d",
+               E_wall_MPa=dict(hot=E_hot, cold=E_cold), rows=rows,
+               wall_time_s=time.perf_counter() - t0)
+    Path(args.out).write_text(json.dumps(out, indent=1))
+    print(f"wrote {args.out} in {out['wall_time_s']:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
