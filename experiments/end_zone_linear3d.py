@@ -21,6 +21,13 @@ Delta N*), beside the FEM's and the ROM end-zone model's.
     python -m experiments.end_zone_linear3d [--out experiments/results/end_zone_linear3d.json]
 
 Reads the FEM cache of ``rom_vs_fem`` (no FEM run). ~2 min on the dev machine.
+
+The linear tilts are slopes over reference X; the FEM fits deformed nodes, ~1.1 x wider
+(divide by that to compare strictly). Measured (B2x4, nu_gel 0.25): wall-only top
+-0.237 deg relaxed (FEM -0.253), face after Table 1 +0.010 / +0.079 for the two wall
+moduli (FEM +0.057), change on unloading -0.298 (FEM -0.394; the ROM's -0.462): the
+linear boundary layer explains the wall and the sign and size of the face tilts but not
+the unloading's 28 % gel shrinkage into a locked wall, a large-strain effect.
 """
 from __future__ import annotations
 
