@@ -83,7 +83,13 @@ LONG_MESHES = (3.5, 3.0)
 #: 336 s, 1.7 GB: 0.4718 / 0.4886 / 0.4956 deg/layer at 2.5 / 2 / 1.5 mm)
 LONG_CURL_MESHES = (2.5, 2.0, 1.5)
 #: stiffness cases -> lateral tip force (N): a slender column (beam theory applies) and
-#: a stubby 2 x 4 block (L = width: 3D end effects of the clamp and the load)
+#: a stubby 2 x 4 block (L = width: 3D end effects of the clamp and the load).
+#: The reference theta is the rotation of the frame (the wall-only top plane), not of
+#: the whole face: the tip force acts on every top node, so the soft gel plugs (pH 2,
+#: ~4 MPa in a 1.5 GPa glassy frame) shear and tilt their own top under their share of
+#: it. That local tilt is mesh-dependent (B2x4 glassy, face: S 3.787e6 / 3.637e6 N mm^2
+#: at 2 / 1.5 mm, -4.0 %, not converged) while the frame's is converged (4.129e6 /
+#: 4.113e6, -0.4 %); both are in the table (``face_*``).
 STIFF = {"B1x8": 2.0, "B2x4": 5.0}
 STIFF_MESHES = (2.0, 1.5)
 #: FEM increments of the stiffness runs' 1 h force ramp: the rubbery SMP's creep
@@ -526,29 +532,35 @@ def run_fem_cases(args, cache, cases, meshes):
 
 
 def stiffness_entry(cache, case, F, meshes, quick):
-    """FEM stiffnesses (finest mesh) and the ratio's change from the coarser mesh."""
+    """FEM stiffnesses (finest mesh) and the ratio's change from the coarser mesh: of the
+    frame's rotation (the reference, ``STIFF``) and, as ``face_*``, of the whole face's."""
     sc = make_scene(case)
     ms = tuple(meshes or QUICK_MESHES) if (quick or meshes) else STIFF_MESHES
     fine, coarse = min(ms), max(ms)
-    kr, kg = f"stiff:{case}@{fine:g}@360", f"stiff:{case}@{fine:g}@295"
-    if not (kr in cache and kg in cache and cache[kr].get("converged")
-            and cache[kg].get("converged")):
-        return None
-    Sr = stiffness_from(cache[kr], sc, F)
-    Sg = stiffness_from(cache[kg], sc, F)
     st = {"case": case, "spec": CASES[case], "force_N": F, "mesh_size_mm": fine,
-          "coarse_mesh_size_mm": coarse, "S_rubbery": Sr, "S_glassy": Sg, "ratio": Sg / Sr}
-    kr2, kg2 = f"stiff:{case}@{coarse:g}@360", f"stiff:{case}@{coarse:g}@295"
-    if kr2 in cache and kg2 in cache:
-        Sr2 = stiffness_from(cache[kr2], sc, F)
-        Sg2 = stiffness_from(cache[kg2], sc, F)
-        st.update(coarse_S_rubbery=Sr2, coarse_S_glassy=Sg2,
-                  ratio_change_rel=abs(Sg2 / Sr2 - Sg / Sr) / (Sg / Sr))
+          "coarse_mesh_size_mm": coarse}
+    for h, pre in ((fine, ""), (coarse, "coarse_")):
+        kr, kg = f"stiff:{case}@{h:g}@360", f"stiff:{case}@{h:g}@295"
+        if not (kr in cache and kg in cache and cache[kr].get("converged")
+                and cache[kg].get("converged")):
+            if h == fine:
+                return None
+            continue
+        for measure, m in (("wall_top_angle_deg", ""), ("angle_deg", "face_")):
+            Sr = stiffness_from(cache[kr], sc, F, measure)
+            Sg = stiffness_from(cache[kg], sc, F, measure)
+            st.update({f"{pre}{m}S_rubbery": Sr, f"{pre}{m}S_glassy": Sg,
+                       f"{pre}{m}ratio": Sg / Sr})
+    for m in ("", "face_"):
+        if f"coarse_{m}ratio" in st:
+            st[f"{m}ratio_change_rel"] = (abs(st[f"coarse_{m}ratio"] - st[f"{m}ratio"])
+                                         / st[f"{m}ratio"])
     return st
 
 
-def stiffness_from(run, scene, F):
-    a = math.radians(run["steps"][0]["angle_deg"])
+def stiffness_from(run, scene, F, measure="wall_top_angle_deg"):
+    """S = F L / theta, theta the run's first step's ``measure`` (deg)."""
+    a = math.radians(run["steps"][0][measure])
     return F * scene.length_mm / a if a > 0 else float("nan")
 
 
@@ -606,6 +618,7 @@ def build_tables(cache, cases, meshes, quick=False, laws=("confined", "compliant
             S["ratio_err"] = abs(S["ratio"] - st["ratio"]) / st["ratio"]
             S["S_rubbery_err"] = abs(S["S_rubbery"] - st["S_rubbery"]) / st["S_rubbery"]
             S["S_glassy_err"] = abs(S["S_glassy"] - st["S_glassy"]) / st["S_glassy"]
+            S["face_ratio_err"] = abs(S["ratio"] - st["face_ratio"]) / st["face_ratio"]
             st["rom"][law] = S
         out["stiffness"].append(st)
     return out
@@ -631,11 +644,14 @@ def print_tables(tab):
     for st in tab.get("stiffness") or []:
         print(f"stiffness {st['case']} F={st['force_N']} N: FEM S_rub {st['S_rubbery']:.4g} "
               f"S_glass {st['S_glassy']:.4g} N mm^2 ratio {st['ratio']:.2f} "
-              f"(mesh change {f(st.get('ratio_change_rel'))} %)")
+              f"(mesh change {f(st.get('ratio_change_rel'))} %; frame rotation); whole "
+              f"face: S_rub {st['face_S_rubbery']:.4g} S_glass {st['face_S_glassy']:.4g} "
+              f"ratio {st['face_ratio']:.2f} (mesh change {f(st.get('face_ratio_change_rel'))} %)")
         for law, S in st["rom"].items():
             print(f"  ROM {law:9s}: S_rub {S['S_rubbery']:.4g} ({f(S['S_rubbery_err'])} %) "
                   f"S_glass {S['S_glassy']:.4g} ({f(S['S_glassy_err'])} %) ratio "
-                  f"{S['ratio']:.2f} ({f(S['ratio_err'])} %)")
+                  f"{S['ratio']:.2f} ({f(S['ratio_err'])} %; against the face's "
+                  f"{f(S['face_ratio_err'])} %)")
 
 
 def long_block_reference(cache):

@@ -49,9 +49,10 @@ ROM_SUBSTEPS = 24
 #: experiments/end_zone_linear3d.py, gets the wall top within 0.02-0.04 deg but
 #: under-predicts the unloading change by 25-30 %: a large-strain effect) and, on the curling column, the
 #: gel top sinking back into the locked wall far less in the FEM than in the shear-lag
-#: bar model. The stubby 2 x 4 block (length = width) is 13 % too stiff when glassy
-#: (3D clamp and shear-lag effects a rod does not have); the slender 1 x 8 column is
-#: within 0.3 % (rubbery) and 3.4 % (glassy). The two-column references are 3 mm meshes
+#: bar model. Stiffness: theta is the frame's rotation (the FEM's wall-only top plane,
+#: mesh-converged to 0.4 %; its whole face tilts more, the gel plugs shearing under
+#: their share of the tip force, and that moves 4 % from 2 to 1.5 mm: experiments/
+#: rom_vs_fem.py, STIFF). The two-column references are 3 mm meshes
 #: (finer ones do not converge), ~2 % short of converged by the long block's mesh trend.
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
     ("B2x2", "table1", "angle"): 0.058,
@@ -60,7 +61,6 @@ KNOWN_MISSES: dict[tuple[str, str, str], float] = {
     ("B2x4t05", "table1", "angle"): 0.048,
     ("B2x4t05", "unload", "angle"): 0.044,
     ("C1x4d1", "unload", "angle"): 0.141,
-    ("stiffness", "B2x4", "ratio"): 0.158,
 }
 
 def _ref(key):
@@ -148,7 +148,8 @@ def _stiff_params():
 
 @pytest.mark.parametrize("st", _stiff_params())
 def test_bending_stiffness_ratio_glassy_over_rubbery(st):
-    """S = F L / theta (Eq. 20, beta = 90 deg) at pH 2, 295 K over 360 K."""
+    """S = F L / theta (Eq. 20, beta = 90 deg) at pH 2, 295 K over 360 K; the FEM's
+    theta is the rotation of the frame (its wall-only top plane, see KNOWN_MISSES)."""
     ratio = _stiffness(295.0, st) / _stiffness(360.0, st)
     err = abs(ratio - st["ratio"]) / st["ratio"]
     assert err < STIFF_TOL, (f"S_glassy / S_rubbery ROM {ratio:.2f} FEM {st['ratio']:.2f}: "
