@@ -78,9 +78,18 @@ eccentric column interior 0.400 -> 0.451 deg/layer (FEM 0.469), long curling col
 0.412 -> 0.466 (FEM 0.472 / 0.489 / 0.496 at 2.5 / 2 / 1.5 mm), 2 x 16 block 0.3476 ->
 0.3412 (FEM 0.3394 mesh-corrected); centred holes in symmetric rows are unchanged.
 
-State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent) (lam and ds/dlam:
-a linear predictor for the next solve; the fibre's stress and condensed tangent, read
-by ``end_zones``) and qh[p, b] (committed / trial).
+State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent, dgam) (lam and
+ds/dlam: a linear predictor for the next solve; the fibre's stress and condensed
+tangent, read by ``end_zones``; dgam the gradient hoop strain) and qh[p, b] (b < nb: the
+core's hoop branches, nb + b: the gradient's), committed / trial.
+
+The core's stretch gradient (a point's lam - lam_bar) changes the wall's Poisson
+contraction across the core and so its hoop measure, by gl (lam - lam_bar), gl =
+dgamma/dlam at fixed s. That part of the wall is viscoelastic like the rest: it has its
+own Prony recursion per point. (Expanded as a total stress with the step's algorithmic
+modulus, as before, the bending resisted at the instantaneous modulus under small steps
+and at the relaxed one under large steps: a 2 x 4 block held 6 h at pH 8, 360 K bent
+1.3643 / 1.3603 / 1.3263 deg in 6 / 60 / 600 steps; now step-independent.)
 """
 import math
 
@@ -142,7 +151,8 @@ def _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp):
 def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI, PIv,
                    use_table, xH, nu):
     """Lateral solve of one gel fibre: returns (ok, s, gamma, Pi_lam, condensed tangent,
-    ds/dlam, tangent at fixed s, W'_lam). W'_lam is the gel's own axial stress; the rest
+    ds/dlam, tangent at fixed s, W'_lam, dgamma/dlam at fixed s). W'_lam is the gel's own
+    axial stress; the rest
     of Pi_lam, Pi_lam - W'_lam, is the wall's Poisson force (its in-plane field's
     energy change with lam, and the gel pressure's work on the wall's Poisson
     contraction).
@@ -161,7 +171,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     vmin = -gp[GP_LNLAM03] + A_MIN_EXCESS       # J > 1
     rad = 1.0 - nu * (lam * lam - 1.0)
     if not (rad > 0.05) or not (lam > 0.05):
-        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     tau = math.sqrt(rad)
     itau = 1.0 / tau
     taup = -nu * lam * itau
@@ -193,7 +203,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
             bad = not (v > vmin)
         if bad:
             if it == 0:
-                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
             s = 0.5 * (s + s_prev)     # back toward the last valid iterate
             continue
         P, Pv = _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp)
@@ -209,7 +219,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         R = Wa * As + Q * gs
         Pss = Waa * As * As + 2.0 * Wa + kE * gs * gs + Q * gss
         if not (Pss > 0.0):
-            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         ds = -R / Pss
         if ds > S_STEP:
             ds = S_STEP
@@ -221,7 +231,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         s_prev = s
         s += ds
     if not ok:
-        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     ds_last = ds
     # resultant and condensed tangent at the converged s (values of the last evaluation)
     ts = tau + s
@@ -240,7 +250,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     Pll = (Waa * At * At * taup * taup + 2.0 * Wal * At * taup +
            Wa * (2.0 * taup * taup + At * taupp) + Wll + kE * gl * gl + Q * gll)
     return (True, s + ds_last, gam + gs * ds_last, Pl + Psl * ds_last,
-            Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last)
+            Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last, gl)
 
 
 @njit(cache=True, inline="always")
@@ -315,6 +325,9 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         grp_Pfix = 0.0
         grp_Pcond = 0.0
         lam_bar = 1.0
+        grp_gl = 0.0
+        grp_kE = 0.0
+        grp_k11 = 0.0
         for p in range(pt_off[g], pt_off[g + 1]):
             x = mux * pt_x[p]
             y = muy * pt_y[p]
@@ -376,7 +389,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     s0 = q_new[p, 1] + q_new[p, 3] * (lam_bar - q_new[p, 2])
                     if not (abs(s0) < 2.0):
                         s0 = q_old[p, 1]
-                    ok, sl, gam, grp_sg, grp_Pcond, slope, grp_Pfix, Wl = gel_cell_point(
+                    ok, sl, gam, grp_sg, grp_Pcond, slope, grp_Pfix, Wl, grp_gl = gel_cell_point(
                         lam_bar, s0, k11, pt_cc[p, 1], pt_cc[p, 2], pt_cc[p, 3], Et[z], C0,
                         gp, i0, gw[c, 0], gw[c, 1], gw[c, 2], gw[c, 3], PI, PIv, use_table,
                         gxH[c], nu)
@@ -389,6 +402,9 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                         grp_Pfix = 0.0
                         slope = 0.0
                         Wl = 0.0
+                        grp_gl = 0.0
+                    grp_kE = Et[z] * k11
+                    grp_k11 = k11
                     # the wall's Poisson force acts at its in-plane stress centroid, off
                     # the core's centre in an eccentric or unequal row (module doc,
                     # "Poisson force"); residual only, like the lever arms
@@ -407,7 +423,20 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                         q_new[q, 5] = grp_Pcond
                         for b in range(nb):
                             qh_new[q, b] = decay[z, b] * qh_old[q, b] + gE[z, b] * dg
-                s += wg * (grp_sg + grp_Pfix * (lam - lam_bar))
+                # the stretch gradient across the core (module doc, "Cores"): elastic gel
+                # part at its tangent; the wall's hoop part, k11 gl^2 per unit, through
+                # its own Prony recursion on dgam = gl (lam - lam_bar), so it relaxes
+                # like the rest of the wall whatever the step size
+                dl = lam - lam_bar
+                dgam = grp_gl * dl
+                Qg = E_inf * dgam
+                for b in range(nb):
+                    hb = decay[z, b] * qh_old[p, nb + b] + gE[z, b] * (dgam - q_old[p, 6])
+                    qh_new[p, nb + b] = hb
+                    Qg += hb
+                q_new[p, 6] = dgam
+                s += wg * (grp_sg + (grp_Pfix - grp_kE * grp_gl * grp_gl) * dl
+                           + grp_k11 * grp_gl * Qg)
                 k += wg * grp_Pfix
                 grp_Sx += wg * x
                 grp_Sy += wg * y

@@ -307,8 +307,9 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
     n_cq = cq_c_all.shape[2]
     cq_s = np.empty((n_pts, n_cq))
     cq_t = np.zeros((n_pts, n_cq))  # wall points never write a lateral state
-    cqh_s = np.empty((n_pts, nb))
-    cqh_t = np.zeros((n_pts, nb))
+    n_cqh = cqh_c_all.shape[2]
+    cqh_s = np.empty((n_pts, n_cqh))
+    cqh_t = np.zeros((n_pts, n_cqh))
     pH_end = np.empty(n_cells)
     lnJ0 = np.empty(n_cells)
     lnJ1 = np.empty(n_cells)

@@ -238,8 +238,10 @@ class RomModel:
         self._g = np.zeros((B, self.n_rods * s.n_el, 3))
         self._hs = np.zeros((B, int(s.sh_off[-1]), 3, self.nb))
         self._sr = np.zeros((B, self.n_rods * s.n_el, 6))
-        self._cq = np.zeros((B, s.n_pts, 6))   # gel state (gamma, s, lam, ds/dlam, P, dP)
-        self._cqh = np.zeros((B, s.n_pts, self.nb))   # its Prony branch stresses / k11
+        # gel state (gamma, s, lam, ds/dlam, P, dP, dgam) and its Prony branch stresses
+        # / k11 (core hoop, then gradient; ``_cell_law``)
+        self._cq = np.zeros((B, s.n_pts, 7))
+        self._cqh = np.zeros((B, s.n_pts, 2 * self.nb))
         self._pH = np.zeros((B, self.n_cells))
         self._in_pH = np.zeros((B, self.n_zones))
         self._in_T = np.zeros((B, self.n_zones))

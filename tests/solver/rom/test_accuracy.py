@@ -55,12 +55,13 @@ ROM_SUBSTEPS = 24
 #: rom_vs_fem.py, STIFF). The two-column references are 3 mm meshes
 #: (finer ones do not converge), ~2 % short of converged by the long block's mesh trend.
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
-    ("B2x2", "table1", "angle"): 0.058,
+    ("B2x2", "table1", "angle"): 0.067,
+    ("B2x2", "unload", "angle"): 0.053,
     ("B2x2", "unload", "tip"): 0.048,
-    ("B2x4", "unload", "angle"): 0.040,
-    ("B2x4t05", "table1", "angle"): 0.048,
-    ("B2x4t05", "unload", "angle"): 0.044,
-    ("C1x4d1", "unload", "angle"): 0.141,
+    ("B2x4", "table1", "angle"): 0.032,
+    ("B2x4t05", "table1", "angle"): 0.058,
+    ("C1x4d1", "table1", "angle"): 0.042,
+    ("C1x4d1", "unload", "angle"): 0.080,
 }
 
 def _ref(key):
@@ -257,7 +258,7 @@ def test_cell_point_tangent_is_derivative_and_table_matches_exact():
         def f(l, table=True):
             return gel_cell_point(l, 0.1, c[1], c[2], c[3], c[4], Et, C0, gp, i0, w[0], w[1],
                                   w[2], w[3], PI, PIv, table, xH, 0.35)
-        ok, s, gam, P, k, _, _, _ = f(lam)
+        ok, s, gam, P, k, _, _, _, _ = f(lam)
         assert ok
         h = 1e-6
         fd = (f(lam + h)[3] - f(lam - h)[3]) / (2 * h)

@@ -40,6 +40,28 @@ def test_shape_locking_and_recovery_emerge():
     assert a_hot[-1] / a_hot[-2] < 0.05
 
 
+@pytest.mark.parametrize("law,scene", [
+    ("compliant", "bending"), ("confined", "bending"), ("compliant", "curling")])
+def test_creep_does_not_depend_on_the_step_size(law, scene):
+    """A block held at pH 8, 360 K while its rubbery wall creeps: the same 6 h hold in 6
+    or in 200 steps ends at the same bending (the viscoelastic state is integrated, not
+    re-linearised per step). The compliant law once expanded a core's stretch gradient
+    with the step's algorithmic wall modulus: 1.3643 deg after 6 steps, 1.3263 after
+    600 (2 x 4 block)."""
+    sc = (scenes.bending_block(2, 4, 1.0, gel=VAL, smp="liu") if scene == "bending" else
+          scenes.curling_block(4, 1.0, Lh=1, xi_t_mm=0.0, gel=VAL, smp="liu"))
+    out = []
+    for n in (6, 200):
+        m = RomModel(sc, equilibrium=True, section_law=law)
+        for p in np.linspace(2.0, 8.0, 7)[1:]:
+            assert m.step(float(p), 360.0, 3600.0).ok
+        for _ in range(n):
+            assert m.step(8.0, 360.0, 6 * 3600.0 / n).ok
+        out.append(float(m.bending_angle_deg()[0, 0]))
+    assert out[0] > 0.5
+    assert out[1] == pytest.approx(out[0], rel=5e-4), out
+
+
 def test_gel_kinetics_first_order_in_J():
     sc = scenes.bending_block(1, 2, 0.0, gel=VAL)
     tau = 1000.0
