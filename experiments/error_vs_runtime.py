@@ -49,15 +49,32 @@ ROM_OPTS = dict(end_zones=True, ramp=True, time_substeps=24)
 FEM_SUBSTEPS = 4
 
 
+def _clear_rom_setup_caches():
+    """Forget the per-geometry set-up the ROM caches in-process (the cells' plane-strain
+    row solves, the gel tables), so that each resolution's first run pays its own."""
+    from solver.rom import gel_tables, wall_modes
+    for f in (wall_modes._row_cached, wall_modes._row_nl_cached, gel_tables.gel_tables,
+              gel_tables.pi_tables):
+        f.cache_clear()
+
+
 def run_case(name, scene, sizes):
+    """ROM rows: ``wall_time_s`` is a first run with warm JIT but the scene's set-up
+    (cell constants: nonlinear row solves, ~2-5 s for frustum cores) included, like the
+    FEM's mesh and assembly set-up; ``run_s`` the same run repeated (set-up cached)."""
     rows = []
     simulate(scene, model="rom", elements_per_unit=1, **ROM_OPTS)          # JIT warm-up
     for epu in (1, 2, 4):
+        _clear_rom_setup_caches()
         t = time.perf_counter()
         r = simulate(scene, model="rom", elements_per_unit=epu, **ROM_OPTS)
+        first = time.perf_counter() - t
+        t = time.perf_counter()
+        simulate(scene, model="rom", elements_per_unit=epu, **ROM_OPTS)
         rows.append(dict(scene=name, model="rom", resolution=f"{epu} el/unit", res_value=epu,
                          angle_deg=r.bending_angle_deg, tip_mm=r.tip_position_mm.tolist(),
-                         wall_time_s=time.perf_counter() - t, converged=r.converged))
+                         wall_time_s=first, run_s=time.perf_counter() - t,
+                         converged=r.converged))
     for h in sizes:
         t = time.perf_counter()
         r = simulate(scene, model="fem", mesh_size_mm=h, substeps=FEM_SUBSTEPS)
@@ -91,10 +108,12 @@ def main(argv=None):
               f"{ref['resolution']} (angle {ref['angle_deg']:.4f} deg; its change from the "
               f"next coarser mesh: {100 * ref_err:.1f} %)")
         print(f"{'model':5s} {'resolution':>12s} {'angle (deg)':>12s} {'error_rel':>10s} "
-              f"{'tip err/L':>10s} {'wall (s)':>9s}")
+              f"{'tip err/L':>10s} {'wall (s)':>9s} {'repeat (s)':>10s}")
         for r in rr:
+            rep = f"{r['run_s']:10.3f}" if "run_s" in r else ""
             print(f"{r['model']:5s} {r['resolution']:>12s} {r['angle_deg']:12.4f} "
-                  f"{r['error_rel']:10.4f} {r['tip_error_rel']:10.5f} {r['wall_time_s']:9.3f}")
+                  f"{r['error_rel']:10.4f} {r['tip_error_rel']:10.5f} {r['wall_time_s']:9.3f} "
+                  f"{rep}")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps({"quick": args.quick, "references": refs, "cases": rows},
@@ -114,6 +133,9 @@ def main(argv=None):
                 for r in rr:
                     ax.annotate(r["resolution"], (r["wall_time_s"], max(r["error_rel"], 1e-6)),
                                 fontsize=7)
+                if model == "rom":      # the same runs repeated, set-up cached
+                    ax.loglog([r["run_s"] for r in rr], [max(r["error_rel"], 1e-6) for r in rr],
+                              "o:", mfc="none", color=f"C{k}", label=f"rom repeated, {name}")
         ax.set(xlabel="wall time (s)", ylabel="relative error of the bending angle",
                title="error vs run time (ref: finest FEM)")
         ax.legend(fontsize=7)

@@ -40,20 +40,24 @@ pulled down most, so the wall top tilts against the bending (FEM, 1 x 4 curling 
 at pH 8: wall top 0.72 deg below the ROM's rod; a uniform offset about the wall's
 centroid had it 1.2 deg above, and the face angle 75 % high, now 2 %).
 The FEM fits the face plane to the *deformed* nodes, which the cores have pushed out
-laterally (~11 % at pH 8, held by the locked wall after unloading), so an offset pattern
-tilts it by its reference slope over the top section's lateral stretch mu; the ROM
-divides its slopes by the mu of its own deformed lever arms (``_cell_law``). Measured
-(``python -m experiments.rom_vs_fem``, 48 sub-steps), angle errors after Table 1 /
-after unloading: B2x2 6.1 / 16.8 -> 4.8 / 1.6 %, B2x4 2.0 / 11.2 -> 1.3 / 5.0 %, B2x8
-1.0 / 4.6 -> 0.7 / 2.0 %, xi_t 0.5 4.7 / 11.8 -> 4.0 / 5.2 %, curling column 0.3 /
-34.0 -> 1.7 / 17.8 %. Single columns (no tilt) and the fitted constants are unchanged.
+laterally (the FEM's top face: dx/dX = 1.19 after Table 1, 1.18 unloaded, B2x4; the
+ROM's top element mu = 1.16), so an offset pattern tilts it by its reference slope over
+that lateral stretch; the ROM divides its slopes by the mu of its own deformed lever
+arms (``_cell_law``). Measured (48 sub-steps), angle errors after Table 1 / after
+unloading, without -> with it: B2x2 +7.7 / -12.6 -> +6.4 / +5.8 %, B2x4 +3.7 / -8.6 ->
++3.1 / -2.3 %, B2x8 +2.9 / -2.4 -> +2.5 / +0.3 %, xi_t 0.5 +6.3 / -9.3 -> +5.6 / -2.7 %,
+curling column +5.6 / -23.8 -> +4.1 / -7.6 %. Single columns (no tilt) and the fitted
+constants are unchanged.
 
 BETA_TOP and BETA_BASE are the two constants of this model, fitted to the FEM's single
 columns (bending_block(1, Lv) with Lv = 2, 4, 8: 16 mm cores in 20 mm frames, validation
 gel Nv 0.1, liu SMP; tip z after Table 1 and after unloading, 1.5 mm mesh): with
-(6.0, 0.2) all six are within 1.1 % of the FEM's tip displacement, and the gel-top /
-wall-top split they imply matches the FEM's (gel +1.5, wall -1.1 mm at pH 8) within
-~0.15 mm. Everything else (two-column bending, curling, the angles) is a check
+(6.0, 0.2) all six are within 1.1 % of the FEM's tip displacement. The gel-top minus
+wall-top split they imply is too large: 1 x 4 column 3.04 / 0.60 mm after Table 1 /
+unloaded against the FEM's 2.58 / 0.22, and no (BETA_TOP, BETA_BASE) fits it (a scan
+over 4-10 x 0-0.4: at BETA_TOP 10 the unloaded split is still 0.47 mm, with the pH 8
+one already below the FEM's and the tips 4-14 % off), so the shear-lag bars miss the
+split's physics rather than its constants. Everything else (two-column bending, curling, the angles) is a check
 (``experiments/rom_vs_fem.py``). Physically k_s = 6 G_eff gives l ~ 9 mm ~ R; the
 classical parabolic shear-lag profile would give k_s = 8 pi G (it assumes l >> R).
 They are not calibrated for other wall/core ratios or gels: there the model is an

@@ -38,7 +38,7 @@ ROM_SUBSTEPS = 24
 #: writing; see experiments/rom_vs_fem.py for the table and what would close the gap)
 #: Why (measured; experiments/rom_vs_fem.py prints the table, the issue note has it):
 #: the section law itself is close (long-block interior rotation within 0.5 %,
-#: test_interior_rotation_matches_long_block_fem; curling column 4.3 % low), the misses
+#: test_interior_rotation_matches_long_block_fem; curling column 4.0 % low), the misses
 #: are the ends. The FEM's bending angle is the least-squares plane of the whole top
 #: face, which carries the gels' free-top bulge (2.5 mm above the wall top at pH 8,
 #: 0.15 mm after unloading); without its end zones the ROM's angle barely changes on
@@ -199,8 +199,8 @@ def test_interior_rotation_matches_long_block_fem():
     assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem)
 
 
-@pytest.mark.xfail(strict=True, reason="ROM interior rotation of the curling column 0.474 "
-                   "deg/layer, 4.3 % below the FEM's 0.496 at 1.5 mm (0.472 / 0.489 at 2.5 / 2 mm; "
+@pytest.mark.xfail(strict=True, reason="ROM interior rotation of the curling column 0.476 "
+                   "deg/layer, 4.0 % below the FEM's 0.496 at 1.5 mm (0.472 / 0.489 at 2.5 / 2 mm; "
                    "extrapolated 0.50-0.505); was 17 % below before the wall's Poisson force "
                    "moved to its in-plane stress centroid; the ROM's wall is ~10 % stiffer in "
                    "bending than the FEM's (measured, see the issue note)")
