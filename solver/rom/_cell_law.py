@@ -152,10 +152,9 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
                    use_table, xH, nu):
     """Lateral solve of one gel fibre: returns (ok, s, gamma, Pi_lam, condensed tangent,
     ds/dlam, tangent at fixed s, W'_lam, dgamma/dlam at fixed s). W'_lam is the gel's own
-    axial stress; the rest
-    of Pi_lam, Pi_lam - W'_lam, is the wall's Poisson force (its in-plane field's
-    energy change with lam, and the gel pressure's work on the wall's Poisson
-    contraction).
+    axial stress; the rest of Pi_lam, Pi_lam - W'_lam, is the wall's Poisson force (its
+    in-plane field's energy change with lam, and the gel pressure's work on the wall's
+    Poisson contraction).
 
     ``Et`` is the wall's tangent modulus of the step and C0 the history part of the hoop
     stress: Q = Et k11 gamma + C0. ``s0`` the start value of s. Newton stops when the

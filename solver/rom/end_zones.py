@@ -57,9 +57,10 @@ wall-top split they imply is too large: 1 x 4 column 3.04 / 0.60 mm after Table 
 unloaded against the FEM's 2.58 / 0.22, and no (BETA_TOP, BETA_BASE) fits it (a scan
 over 4-10 x 0-0.4: at BETA_TOP 10 the unloaded split is still 0.47 mm, with the pH 8
 one already below the FEM's and the tips 4-14 % off), so the shear-lag bars miss the
-split's physics rather than its constants. Everything else (two-column bending, curling, the angles) is a check
-(``experiments/rom_vs_fem.py``). Physically k_s = 6 G_eff gives l ~ 9 mm ~ R; the
-classical parabolic shear-lag profile would give k_s = 8 pi G (it assumes l >> R).
+split's physics rather than its constants. Everything else (two-column bending,
+curling, the angles) is a check (``experiments/rom_vs_fem.py``). Physically k_s = 6
+G_eff gives l ~ 9 mm ~ R; the classical parabolic shear-lag profile would give
+k_s = 8 pi G (it assumes l >> R).
 They are not calibrated for other wall/core ratios or gels: there the model is an
 estimate.
 """
