@@ -25,16 +25,16 @@ def case_scenes(quick: bool):
     """(name, scene, FEM mesh sizes) of blocks that bend measurably (the paper's
     validation gel with the liu SMP).
 
-    quick: the 2 x 2 bending block. Full: a 2 x 4 bending block on 5 / 4 / 3.5 / 3 mm
-    (blocks of two or more columns do not converge on meshes finer than 3 mm: the gel's
-    free top folds over the shared wall; ``experiments/rom_vs_fem.py``) and a curling
-    column (Lv 4, xi_d 1 mm) on 4 / 3 / 2 / 1.5 mm."""
+    quick: the 2 x 2 bending block. Full: a 2 x 4 bending block on 5 / 4 / 3.5 / 3 /
+    2.5 mm (blocks of two or more columns do not converge on finer meshes: the gel's free
+    top folds over the shared wall; ``experiments/rom_vs_fem.py``) and a curling column
+    (Lv 4, xi_d 1 mm) on 4 / 3 / 2 / 1.5 mm."""
     gel = fig3a_validation(0.10)
     if quick:
         return [("bending_block(2, 2, 1.0)", scenes.bending_block(2, 2, 1.0, gel=gel, smp="liu"),
                  (5.0, 4.0, 3.0))]
     return [("bending_block(2, 4, 1.0)", scenes.bending_block(2, 4, 1.0, gel=gel, smp="liu"),
-             (5.0, 4.0, 3.5, 3.0)),
+             (5.0, 4.0, 3.5, 3.0, 2.5)),
             ("curling_block(4, 1.0, Lh=1)",
              scenes.curling_block(4, 1.0, Lh=1, xi_t_mm=0.0, gel=gel, smp="liu"),
              (4.0, 3.0, 2.0, 1.5))]

@@ -61,18 +61,19 @@ CASES = {
     "B1x4": dict(kind="bending", Lh=1, Lv=4, xi_t=1.0),
     "B1x8": dict(kind="bending", Lh=1, Lv=8, xi_t=1.0),
     "B2x2": dict(kind="bending", Lh=2, Lv=2, xi_t=1.0, meshes=(3.5, 3.0)),
-    "B2x4": dict(kind="bending", Lh=2, Lv=4, xi_t=1.0, meshes=(3.5, 3.0)),
+    "B2x4": dict(kind="bending", Lh=2, Lv=4, xi_t=1.0, meshes=(3.0, 2.5)),
     "B2x8": dict(kind="bending", Lh=2, Lv=8, xi_t=1.0, meshes=(3.5, 3.0)),
-    "B2x4t05": dict(kind="bending", Lh=2, Lv=4, xi_t=0.5, meshes=(3.5, 3.0)),
+    "B2x4t05": dict(kind="bending", Lh=2, Lv=4, xi_t=0.5, meshes=(3.0, 2.5)),
     "B3x2t05": dict(kind="bending", Lh=3, Lv=2, xi_t=0.5, meshes=(3.5, 3.0)),
     "C1x4d1": dict(kind="curling", Lh=1, Lv=4, xi_t=0.0, xi_d=1.0),
     "C2x2d05": dict(kind="curling", Lh=2, Lv=2, xi_t=0.5, xi_d=0.5, meshes=(3.5, 3.0)),
 }
-#: blocks of two or more columns do not converge on meshes of 2.5 mm and finer through
-#: pH 7 -> 8 and the cooling that follows (measured: 2 x 2 at 2.5 / 2.0 / 1.5 mm, 2 x 4
-#: with xi_t 0.5 at 2.0 mm; "invalid points" at the gel's free top next to the shared
-#: wall, which folds over the wall corner: the FEM would need contact there), so they
-#: carry their own, coarser mesh pair; the periodic block section (no free top) converges
+#: blocks of two or more columns do not converge on fine meshes through pH 7 -> 8 and
+#: the cooling that follows ("invalid points" at the gel's free top next to the shared
+#: wall, which folds over the wall corner: the FEM would need contact there; with the
+#: energy line search and 2^-16 cut-backs: 2 x 2 fails at 2.5 / 2.0 / 1.5 mm, 2 x 8 at
+#: 2.5 mm, 2 x 4 with xi_t 0.5 at 2.0 mm; 2 x 4 with xi_t 1 and 0.5 converge at 2.5 mm),
+#: so they carry their own, coarser mesh pair (the finest that converges); the periodic block section (no free top) converges
 #: on fine meshes and measures that pair's bias (``periodic_block_fem``). The stiffness
 #: runs (pH 2, no swelling) use STIFF_MESHES.
 QUICK_CASES = ("B1x2", "B2x2", "B2x4", "C1x4d1")

@@ -52,14 +52,16 @@ ROM_SUBSTEPS = 24
 #: bar model. Stiffness: theta is the frame's rotation (the FEM's wall-only top plane,
 #: mesh-converged to 0.4 %; its whole face tilts more, the gel plugs shearing under
 #: their share of the tip force, and that moves 4 % from 2 to 1.5 mm: experiments/
-#: rom_vs_fem.py, STIFF). The two-column references are 3 mm meshes
-#: (finer ones do not converge), ~2 % short of converged by the long block's mesh trend.
+#: rom_vs_fem.py, STIFF). The two-column references are 2.5 mm (2 x 4 blocks) and 3 mm
+#: meshes (finer ones do not converge; experiments/rom_vs_fem.py, CASES), 0.6-1.1 % from
+#: the next coarser mesh.
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
     ("B2x2", "table1", "angle"): 0.067,
     ("B2x2", "unload", "angle"): 0.053,
     ("B2x2", "unload", "tip"): 0.048,
-    ("B2x4", "table1", "angle"): 0.032,
-    ("B2x4t05", "table1", "angle"): 0.058,
+    ("B2x4", "unload", "angle"): 0.031,
+    ("B2x4t05", "table1", "angle"): 0.051,
+    ("B2x4t05", "unload", "angle"): 0.034,
     ("C1x4d1", "table1", "angle"): 0.042,
     ("C1x4d1", "unload", "angle"): 0.080,
 }
