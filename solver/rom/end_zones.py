@@ -43,11 +43,11 @@ The FEM fits the face plane to the *deformed* nodes, which the cores have pushed
 laterally (the FEM's top face: dx/dX = 1.19 after Table 1, 1.18 unloaded, B2x4; the
 ROM's top element mu = 1.16), so an offset pattern tilts it by its reference slope over
 that lateral stretch; the ROM divides its slopes by the mu of its own deformed lever
-arms (``_cell_law``). Measured (48 sub-steps), angle errors after Table 1 / after
-unloading, without -> with it: B2x2 +7.7 / -12.6 -> +6.4 / +5.8 %, B2x4 +3.7 / -8.6 ->
-+3.1 / -2.3 %, B2x8 +2.9 / -2.4 -> +2.5 / +0.3 %, xi_t 0.5 +6.3 / -9.3 -> +5.6 / -2.7 %,
-curling column +5.6 / -23.8 -> +4.1 / -7.6 %. Single columns (no tilt) and the fitted
-constants are unchanged.
+arms (``_cell_law``). Measured (48 sub-steps, against the 3 mm FEM references), angle
+errors after Table 1 / after unloading, without -> with it: B2x2 +7.7 / -12.6 -> +6.4 /
++5.8 %, B2x4 +3.7 / -8.6 -> +3.1 / -2.3 %, B2x8 +2.9 / -2.4 -> +2.5 / +0.3 %, xi_t 0.5
++6.3 / -9.3 -> +5.6 / -2.7 %, curling column +5.6 / -23.8 -> +4.1 / -7.6 %. Single
+columns (no tilt) and the fitted constants are unchanged.
 
 BETA_TOP and BETA_BASE are the two constants of this model, fitted to the FEM's single
 columns (bending_block(1, Lv) with Lv = 2, 4, 8: 16 mm cores in 20 mm frames, validation
