@@ -261,6 +261,35 @@ def _free_tau(lam, nu):
 
 
 @njit(cache=True, inline="always")
+def lateral_stretch(p0, p1, pt_wg, pt_cc, q, eps, nu):
+    """(mu_x, mu_y) of the section of points p0 .. p1-1 at axial strain eps: tau(eps) +
+    sum beta s / sum alpha over its gel points (module doc, "Lever arms"; s = q[p, 1]),
+    in the kernel's own (x, y) order; 1 where there is no gel or it leaves (0.2, 5)."""
+    mux = 1.0
+    muy = 1.0
+    awx = 0.0
+    awy = 0.0
+    sx = 0.0
+    sy = 0.0
+    for p in range(p0, p1):
+        if pt_wg[p] != 0.0:
+            sp = q[p, 1]
+            awx += pt_cc[p, 4]
+            sx += pt_cc[p, 5] * sp
+            awy += pt_cc[p, 6]
+            sy += pt_cc[p, 7] * sp
+    if awx > 0.0 or awy > 0.0:
+        tau0 = _free_tau(1.0 + eps, nu)
+        mux = tau0 + sx / awx if awx > 0.0 else tau0
+        muy = tau0 + sy / awy if awy > 0.0 else tau0
+        if not (0.2 < mux < 5.0):
+            mux = 1.0
+        if not (0.2 < muy < 5.0):
+            muy = 1.0
+    return mux, muy
+
+
+@njit(cache=True, inline="always")
 def _core_mean_mode(k00, k0x, k0y, kxx, kxy, kyy, W, Sx, Sy, dP):
     """Section tangent minus a core's rank-one mean mode: dP / W (sum w v)(sum w v)^T,
     v = (1, y, -x) in the (eps, Kx, Ky) order of the sums, dP = P_fix - P_cond."""
@@ -295,27 +324,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         kyy = 0.0
         # deformed lever arms (module doc, "Lever arms"): the section's mean lateral
         # stretch from the last evaluated lateral state of its gel points
-        mux = 1.0
-        muy = 1.0
-        awx = 0.0
-        awy = 0.0
-        sx = 0.0
-        sy = 0.0
-        for p in range(pt_off[g], pt_off[g + 1]):
-            if pt_wg[p] != 0.0:
-                sp = q_new[p, 1]
-                awx += pt_cc[p, 4]
-                sx += pt_cc[p, 5] * sp
-                awy += pt_cc[p, 6]
-                sy += pt_cc[p, 7] * sp
-        if awx > 0.0 or awy > 0.0:
-            tau0 = _free_tau(1.0 + eps, nu)
-            mux = tau0 + sx / awx if awx > 0.0 else tau0
-            muy = tau0 + sy / awy if awy > 0.0 else tau0
-            if not (0.2 < mux < 5.0):
-                mux = 1.0
-            if not (0.2 < muy < 5.0):
-                muy = 1.0
+        mux, muy = lateral_stretch(pt_off[g], pt_off[g + 1], pt_wg, pt_cc, q_new, eps, nu)
         grp_end = -1            # one past the current core's gel points
         grp_W = 0.0
         grp_Sx = 0.0

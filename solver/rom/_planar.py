@@ -276,6 +276,24 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
 
 
 @njit(cache=True)
+def material_work_arrays(e_c_all, h_c_all, g_c_all, hs_c_all, cq_c_all, cqh_c_all):
+    """Sub-step base (``*_s``) and trial (``*_t``) copies of one copy's material state,
+    shaped like the committed arrays (axis 0 of each is the batch). The trial arrays
+    start at zero: gel-only points never write their SMP state, wall points never a
+    lateral state."""
+    n_pts = e_c_all.shape[1]
+    nb = h_c_all.shape[2]
+    n_g = g_c_all.shape[1]
+    n_sh = hs_c_all.shape[1]
+    n_cq = cq_c_all.shape[2]
+    n_cqh = cqh_c_all.shape[2]
+    return (np.empty(n_pts), np.zeros(n_pts), np.empty((n_pts, nb)), np.zeros((n_pts, nb)),
+            np.empty((n_g, 3)), np.zeros((n_g, 3)), np.empty((n_sh, 3, nb)),
+            np.zeros((n_sh, 3, nb)), np.empty((n_pts, n_cq)), np.zeros((n_pts, n_cq)),
+            np.empty((n_pts, n_cqh)), np.zeros((n_pts, n_cqh)))
+
+
+@njit(cache=True)
 def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, cqh_c_all,
                pH_c_all, T_c_all, F_c_all, t_c,
                pH_bath_all, T_set_all, dt, F_new_all, active,
@@ -287,29 +305,15 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
     cut-back; a copy's committed arrays change only when its whole step converged)."""
     B = Qc_all.shape[0]
     n = n_el + 1
-    n_pts = e_c_all.shape[1]
     nb = h_c_all.shape[2]
     n_g = g_c_all.shape[1]
-    n_sh = hs_c_all.shape[1]
     n_cells = pH_c_all.shape[1]
     n_z = T_c_all.shape[1]
     Qs = np.empty((n, 3))
     Qit = np.empty((n, 3))
     Qtry = np.empty((n, 3))
-    e_s = np.empty(n_pts)
-    e_t = np.zeros(n_pts)       # gel-only points never write their SMP state
-    h_s = np.empty((n_pts, nb))
-    h_t = np.zeros((n_pts, nb))
-    g_s = np.empty((n_g, 3))
-    g_t = np.zeros((n_g, 3))
-    hs_s = np.empty((n_sh, 3, nb))
-    hs_t = np.zeros((n_sh, 3, nb))
-    n_cq = cq_c_all.shape[2]
-    cq_s = np.empty((n_pts, n_cq))
-    cq_t = np.zeros((n_pts, n_cq))  # wall points never write a lateral state
-    n_cqh = cqh_c_all.shape[2]
-    cqh_s = np.empty((n_pts, n_cqh))
-    cqh_t = np.zeros((n_pts, n_cqh))
+    (e_s, e_t, h_s, h_t, g_s, g_t, hs_s, hs_t, cq_s, cq_t, cqh_s,
+     cqh_t) = material_work_arrays(e_c_all, h_c_all, g_c_all, hs_c_all, cq_c_all, cqh_c_all)
     pH_end = np.empty(n_cells)
     lnJ0 = np.empty(n_cells)
     lnJ1 = np.empty(n_cells)

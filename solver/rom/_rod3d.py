@@ -43,7 +43,7 @@ from numba import njit
 from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve, dot_nodes, line_search_next
 from ._cell_law import sections_cl
 from ._planar import (OP_DPEN, OP_EQUIL, OP_FREF, OP_KPEN, OP_LAW, OP_LREF, OP_MAXCUT,
-                      OP_MAXIT, OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL)
+                      OP_MAXIT, OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL, material_work_arrays)
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
                        zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
@@ -584,10 +584,8 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
     B = Xc_all.shape[0]
     R = Xc_all.shape[1]
     n = n_el + 1
-    n_pts = e_c_all.shape[1]
     nb = h_c_all.shape[2]
     n_g = g_c_all.shape[1]
-    n_sh = hs_c_all.shape[1]
     n_cells = pH_c_all.shape[1]
     n_z = T_c_all.shape[1]
     Xs = np.empty((R, n, 3))
@@ -598,20 +596,8 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
     fct = np.zeros((R, n))
     Xtry = np.empty((n, 3))
     qtry = np.empty((n, 4))
-    e_s = np.empty(n_pts)
-    e_t = np.zeros(n_pts)       # gel-only points never write their SMP state
-    h_s = np.empty((n_pts, nb))
-    h_t = np.zeros((n_pts, nb))
-    g_s = np.empty((n_g, 3))
-    g_t = np.zeros((n_g, 3))
-    hs_s = np.empty((n_sh, 3, nb))
-    hs_t = np.zeros((n_sh, 3, nb))
-    n_cq = cq_c_all.shape[2]
-    cq_s = np.empty((n_pts, n_cq))
-    cq_t = np.zeros((n_pts, n_cq))  # wall points never write a lateral state
-    n_cqh = cqh_c_all.shape[2]
-    cqh_s = np.empty((n_pts, n_cqh))
-    cqh_t = np.zeros((n_pts, n_cqh))
+    (e_s, e_t, h_s, h_t, g_s, g_t, hs_s, hs_t, cq_s, cq_t, cqh_s,
+     cqh_t) = material_work_arrays(e_c_all, h_c_all, g_c_all, hs_c_all, cq_c_all, cqh_c_all)
     pH_end = np.empty(n_cells)
     lnJ0 = np.empty(n_cells)
     lnJ1 = np.empty(n_cells)

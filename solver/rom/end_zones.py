@@ -71,7 +71,7 @@ import math
 import numpy as np
 
 from ..materials import _smp_kernels as _smpk
-from ._cell_law import _free_tau
+from ._cell_law import lateral_stretch
 from .gel_tables import confined_stress
 
 BETA_TOP = 6.0
@@ -248,21 +248,14 @@ class EndZones:
 
     def _lateral_stretch(self):
         """(mu_x, mu_y): the top element's mean lateral stretch along the section's x and
-        y axes, from the same formula as the kernel's deformed lever arms
-        (``_cell_law``, "Lever arms"): tau(eps) + sum beta s / sum alpha over its gel
-        points."""
+        y axes (the kernel's deformed lever arms, ``_cell_law.lateral_stretch``, at the
+        element's area-weighted mean fibre strain)."""
         m, s = self.m, self.m.sec
-        pts = np.arange(s.pt_off[self.g_top], s.pt_off[self.g_top + 1])
-        w = np.abs(s.pt_ws[pts]) + s.pt_wg[pts]
-        eps = float((w * m._e[0, pts]).sum() / w.sum())
-        tau = _free_tau(1.0 + eps, self._smp.nu)
-        gel = pts[s.pt_wg[pts] > 0]
-        cc, sp = m.pt_cc[gel], m._cq[0, gel, 1]
-        mu = [tau + (cc[:, b] * sp).sum() / cc[:, a].sum() if cc[:, a].sum() > 0 else tau
-              for a, b in ((4, 5), (6, 7))]
-        if self.planar and s.plane == "yz":      # the planar kernel's x is then y
-            mu = mu[::-1]
-        return tuple(x if 0.2 < x < 5.0 else 1.0 for x in mu)
+        p0, p1 = int(s.pt_off[self.g_top]), int(s.pt_off[self.g_top + 1])
+        w = np.abs(s.pt_ws[p0:p1]) + s.pt_wg[p0:p1]
+        eps = float((w * m._e[0, p0:p1]).sum() / w.sum())
+        mu = lateral_stretch(p0, p1, s.pt_wg, m.pt_cc, m._cq[0], eps, self._smp.nu)
+        return mu[::-1] if self.planar and s.plane == "yz" else mu   # kernel's x is y
 
     def _base_motion(self):
         _, _, _, ub, rb = self.corrections()
