@@ -63,6 +63,21 @@ G_eff gives l ~ 9 mm ~ R; the classical parabolic shear-lag profile would give
 k_s = 8 pi G (it assumes l >> R).
 They are not calibrated for other wall/core ratios or gels: there the model is an
 estimate.
+
+What the bars miss, measured region by region (``experiments/end_zone_regions.py``: the
+FEM's gel-region and wall-region mean top z per column against the ROM's rod plane;
+offsets x area / N* as compliances): after Table 1 (rubbery wall) the FEM's compliances
+do not grow with the core (gel 1.03 / 1.04 / 0.99, wall 0.87 / 0.85 / 0.83 for 15 / 16 /
+17 mm cores) while the bars' grow with its radius (1.16 / 1.23 / 1.30 and 0.97 / 1.02 /
+1.06): the relief length is the cell's, not the core's. On unloading (glassy wall) the
+gel's sink compliance scales with the core in both (FEM 1.41 / 1.56 / 1.71, ROM 1.50 /
+1.62 / 1.75). On the 2 x 4 block the FEM's two wall tops sit alike (-1.12 / -1.16 mm
+after Table 1: the frame is one body) where the per-column bars put them 0.4 mm apart
+(-1.35 / -1.75); and the tilt formula fed with the FEM's own region means gives 1.661 /
+1.236 deg against the FEM's 1.405 / 1.000 after Table 1 / unloading: the face plane
+depends on the pattern inside the regions (outer walls lower than the shared one, gel
+domes riding on their rims, ~0.25 deg here and locked through unloading), which the
+bars' wall asymmetry happens to stand in for. A faithful face needs that 3D pattern.
 """
 from __future__ import annotations
 
