@@ -13,9 +13,9 @@ rod top plane: the ROM's interior matches the FEM's section planes at mid-height
 after Table 1 and after unloading, and feeds the FEM's own region means to the ROM's
 tilt formula.
 
-Cases: bending_block(1, 4) with d0 = 15 / 16 / 17 mm (2 mm mesh) and bending_block(2, 4,
-xi_t 1) (cores 16 / 17 mm, 2.5 mm mesh); validation gel + liu SMP, lock_and_unload
-protocol as in ``rom_vs_fem``. ~3 min.
+Cases: bending_block(1, 4) with d0 = 15 / 16 / 17 mm (2 mm mesh) and the blocks of
+``BLOCKS`` (``rom_vs_fem`` cases on their reference meshes; the curling column on 2 mm);
+validation gel + liu SMP, lock_and_unload protocol as in ``rom_vs_fem``. ~5 min.
 
 Per column and state: FEM and ROM gel offset, wall offset, their split; per single
 column the end-zone compliances c = offset x area / N* (N* the ROM's gel force; on
@@ -37,7 +37,9 @@ from solver import scenes
 
 SINGLE_D = (15.0, 16.0, 17.0)
 SINGLE_MESH = 2.0
-BLOCK_MESH = 2.5
+#: blocks and their FEM meshes (those of ``rom_vs_fem.CASES``' references, 2 mm for the
+#: curling column)
+BLOCKS = (("B2x4", 2.5), ("B2x4t05", 2.5), ("B2x8", 3.0), ("C1x4d1", 2.0))
 STATES = {6: "table1", 7: "unload"}
 
 
@@ -144,7 +146,7 @@ def analyse(name, scene, mesh_size_mm):
         row = dict(case=name, state=st, fem_gel=fg, fem_wall=fw, rom_gel=r["dg"],
                    rom_wall=r["dw"], Nstar=r["Nstar"], rod_deg=r["rod_deg"],
                    rom_face_deg=r["face_deg"])
-        if Lh == 1:
+        if Lh == 1 and scene.kind == "bending":
             # compliance offset x area / N* after Table 1; on unloading that of the change
             # (offset - its Table 1 value) / (N* - its Table 1 value)
             c, b = per[0], (rows[-1] if st == "unload" else None)
@@ -156,8 +158,7 @@ def analyse(name, scene, mesh_size_mm):
             row["c_fem"] = [(fg[0] - d0["fg"]) * c["Ag"] / dN, -(fw[0] - d0["fw"]) * c["Aw"] / dN]
             row["c_rom"] = [(r["dg"][0] - d0["rg"]) * c["Ag"] / dN,
                             -(r["dw"][0] - d0["rw"]) * c["Aw"] / dN]
-        else:
-            row["formula_with_fem_means_deg"] = formula_angle(ez, fg, fw)
+        row["formula_with_fem_means_deg"] = formula_angle(ez, fg, fw)
         rows.append(row)
     return rows, t_fem
 
@@ -169,7 +170,7 @@ def main(argv=None):
     t0 = time.perf_counter()
     cases = [(f"B1x4 d{d:g}", scenes.bending_block(1, 4, 0.0, d0_mm=d, gel=R.GEL, smp=R.SMP),
               SINGLE_MESH) for d in SINGLE_D]
-    cases.append(("B2x4", R.make_scene("B2x4"), BLOCK_MESH))
+    cases += [(k, R.make_scene(k), h) for k, h in BLOCKS]
     fem_face = json.loads(Path("experiments/results/rom_vs_fem_fem_cache.json").read_text())
     rows = []
     for name, sc, h in cases:
@@ -188,13 +189,17 @@ def main(argv=None):
                 line += (f"  {r['c_fem'][0]:6.3f}/{r['c_rom'][0]:6.3f}  "
                          f"{r['c_fem'][1]:6.3f}/{r['c_rom'][1]:6.3f}")
             print(line)
-    ref = {s: fem_face[f"B2x4@{BLOCK_MESH:g}"]["steps"][k]["angle_deg"] for k, s in STATES.items()}
-    print("\nB2x4 face angle (deg): FEM | ROM | ROM formula fed with the FEM's region means")
+    print("\nface angle (deg): FEM | ROM | ROM formula fed with the FEM's region means "
+          "| that minus the FEM")
     for r in rows:
-        if "formula_with_fem_means_deg" in r:
-            print(f"  {r['state']:7s} {ref[r['state']]:.4f} | {r['rom_face_deg']:.4f} | "
-                  f"{r['formula_with_fem_means_deg']:.4f}  (ROM rod {r['rod_deg']:.4f})")
-            r["fem_face_deg"] = ref[r["state"]]
+        if r["case"] in dict(BLOCKS):
+            key = f"{r['case']}@{dict(BLOCKS)[r['case']]:g}"
+            k = {v: k for k, v in STATES.items()}[r["state"]]
+            r["fem_face_deg"] = fem_face[key]["steps"][k]["angle_deg"]
+            print(f"  {r['case']:8s} {r['state']:7s} {r['fem_face_deg']:.4f} | "
+                  f"{r['rom_face_deg']:.4f} | {r['formula_with_fem_means_deg']:.4f} | "
+                  f"{r['formula_with_fem_means_deg'] - r['fem_face_deg']:+.4f}  "
+                  f"(ROM rod {r['rod_deg']:.4f})")
     Path(args.out).write_text(json.dumps(dict(
         command="python -m experiments.end_zone_regions", rows=rows,
         wall_time_s=time.perf_counter() - t0), indent=1))

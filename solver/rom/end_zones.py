@@ -76,8 +76,14 @@ after Table 1: the frame is one body) where the per-column bars put them 0.4 mm 
 (-1.35 / -1.75); and the tilt formula fed with the FEM's own region means gives 1.661 /
 1.236 deg against the FEM's 1.405 / 1.000 after Table 1 / unloading: the face plane
 depends on the pattern inside the regions (outer walls lower than the shared one, gel
-domes riding on their rims, ~0.25 deg here and locked through unloading), which the
-bars' wall asymmetry happens to stand in for. A faithful face needs that 3D pattern.
+domes riding on their rims), which the bars' wall asymmetry happens to stand in for.
+That pattern term (formula with the FEM's means minus the FEM's face) scales with the
+core difference and is locked through unloading: +0.26 / +0.24 deg (2 x 4), +0.13 /
++0.12 (xi_t 0.5), +0.38 / +0.36 (2 x 8, incl. the rod's own error over 80 mm), and the
+bars' per-column wall offsets differ by 0.40 / 0.19 / 0.40 mm in the same ratio, both
+states. A faithful face needs that 3D pattern (the frame's free-end warping: a linear
+3D solve, ``experiments/end_zone_linear3d.py``, gets the wall top's tilt within 0.02
+deg).
 """
 from __future__ import annotations
 

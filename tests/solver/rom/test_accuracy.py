@@ -57,7 +57,7 @@ ROM_SUBSTEPS = 24
 #: the next coarser mesh (the periodic 2-column cell converges more slowly: 0.3774 /
 #: 0.3827 / 0.3848 deg/layer at 3 / 2 / 1.5 mm, so they may sit ~1-2 % low). Region by
 #: region (experiments/end_zone_regions.py) the bars' offsets are 12-31 % too large at
-#: pH 8 and the tilt formula itself, fed with the FEM's region means, misses by 0.25 deg
+#: pH 8 and the tilt formula itself, fed with the FEM's region means, misses by 0.26 deg
 #: on B2x4: the agreement that remains is partly compensation (solver/rom/end_zones.py).
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
     ("B2x2", "table1", "angle"): 0.067,
