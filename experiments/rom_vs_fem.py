@@ -21,7 +21,8 @@ Maxwell branch relaxes in 15 s and lags the ramp; ``--time-study``: splits 1, 2,
 on the 3 mm mesh give angles 0.7065, 0.7091, 0.7130, 0.7147 deg for the 2 x 2 block).
 
 Section law alone (no ends): the periodic single column (``periodic_column_fem``),
-relaxed at pH 8 / 360 K, on fine meshes, against the ROM's homogeneous column; the
+relaxed at pH 8 / 360 K, on fine meshes, against the ROM's homogeneous column, and its
+core-size sensitivity (cores ``PERIODIC_D``: what rows of unequal cores bend by); the
 two-column section with plane reference sections (``periodic_block_fem``: not the true
 interior, see there) against the ROM's interior curvature.
 
@@ -39,6 +40,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import functools
 import json
 import math
 import sys
@@ -93,6 +95,9 @@ LONG_CURL_MESHES = (2.5, 2.0, 1.5)
 #: 4.113e6, -0.4 %); both are in the table (``face_*``).
 STIFF = {"B1x8": 2.0, "B2x4": 5.0}
 STIFF_MESHES = (2.0, 1.5)
+#: core diameters (mm) of the periodic column's core-size sensitivity, d strain / d d:
+#: what a row of unequal cores bends by (``periodic_column_fem`` at each)
+PERIODIC_D = (15.0, 17.0)
 #: FEM increments of the stiffness runs' 1 h force ramp: the rubbery SMP's creep
 #: (retardation) time is a_T tau (E_inf + E_1) / E_inf ~ 2300 s for liu at 360 K, so
 #: the 4 increments of the actuation runs under-resolve it (measured on B1x8 at 2 mm,
@@ -677,7 +682,7 @@ def long_block_reference(cache):
 
 
 def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_block=None,
-                    long_block=None, quick=False):
+                    long_block=None, quick=False, periodic_d=None):
     ref = {"description": "FEM reference for tests/solver/rom/test_accuracy.py: validation "
                           "gel (Nv 0.10) + liu SMP blocks; protocol scenes.lock_and_unload() "
                           "read as linear ramps per step (FEM), each step split into "
@@ -703,6 +708,7 @@ def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_bl
     ref["stiffness"] = [st for st in (stiffness_entry(cache, c, F, meshes, quick)
                                       for c, F in STIFF.items()) if st is not None]
     ref["periodic_column"] = periodic
+    ref["periodic_column_core_size"] = periodic_d
     ref["long_block"] = long_block
     ref["periodic_block"] = periodic_block
     path = Path(path)
@@ -756,6 +762,8 @@ def main(argv=None):
     bmeshes = (3.0, 2.0) if args.quick else (3.0, 2.0, 1.5)
     todo = [(f"periodic@{h:g}", periodic_column_fem, h) for h in pmeshes]
     todo += [(f"periodic2@{h:g}", periodic_block_fem, h) for h in bmeshes]
+    todo += [(f"periodic_d{d:g}@{h:g}", functools.partial(periodic_column_fem, d_mm=d), h)
+             for d in PERIODIC_D for h in pmeshes]
     if True:
         for key, fun, h in todo:
             if key not in cache:
@@ -780,6 +788,8 @@ def main(argv=None):
     tab["periodic_block"] = {"fem": [cache[f"periodic2@{h:g}"] for h in bmeshes],
                              "rom": {law: periodic_block_rom(law=law)
                                      for law in ("confined", "compliant")}}
+    tab["periodic_d"] = {f"{d:g}": {"fem": [cache[f"periodic_d{d:g}@{h:g}"] for h in pmeshes],
+                                    "rom": periodic_column_rom(d_mm=d)} for d in PERIODIC_D}
     tab.update(quick=args.quick, meshes={c: case_meshes(c, meshes, args.quick) for c in cases},
                fem_time_split=args.fem_time_split,
                rom_substeps=ROM_SUBSTEPS, wall_time_s=time.perf_counter() - t0)
@@ -796,6 +806,13 @@ def main(argv=None):
         f"({r['mesh_size_mm']:g} mm)" for r in pb["fem"]) + "; ROM " + ", ".join(
         f"{law} {r['deg_per_layer']:.4f} deg/layer, {100 * r['strain']:.3f} %"
         for law, r in pb["rom"].items()))
+    pd = [tab["periodic_d"][f"{d:g}"] for d in PERIODIC_D]
+    dd = PERIODIC_D[1] - PERIODIC_D[0]
+    print(f"core-size sensitivity d strain / d d (cores {PERIODIC_D[0]:g} / {PERIODIC_D[1]:g} mm, "
+          "1/mm): FEM " + ", ".join(
+              f"{(b['strain'] - a['strain']) / dd:.5f} ({a['mesh_size_mm']:g} mm)"
+              for a, b in zip(pd[0]["fem"], pd[1]["fem"])) +
+          f"; ROM {(pd[1]['rom']['strain'] - pd[0]['rom']['strain']) / dd:.5f}")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(tab, indent=1, default=float))
@@ -803,6 +820,8 @@ def main(argv=None):
     if args.write_reference:
         write_reference(cache, cases, meshes, args.reference, argv,
                         periodic=[cache[f"periodic@{h:g}"] for h in pmeshes],
+                        periodic_d={f"{d:g}": [cache[f"periodic_d{d:g}@{h:g}"] for h in pmeshes]
+                                    for d in PERIODIC_D},
                         long_block=long_block_reference(cache), quick=args.quick)
 
 

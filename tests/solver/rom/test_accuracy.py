@@ -163,20 +163,39 @@ def test_bending_stiffness_ratio_glassy_over_rubbery(st):
                              f"{100 * err:.2f} %")
 
 
+def _column_strain(d_mm, pH, T_K):
+    """The ROM's homogeneous column (compliant law) relaxed at pH and T: axial strain."""
+    from solver.rom import RomModel
+    sc = scenes.bending_block(1, 4, 0.0, d0_mm=d_mm, gel=GEL, smp=REF["smp"])
+    m = RomModel(sc, equilibrium=True, section_law="compliant")
+    for p in np.linspace(sc.ref_pH, pH, 7)[1:]:
+        assert m.step(float(p), T_K, 3600.0).ok
+    assert m.step(pH, T_K, 1e6).ok
+    return m.tip_position_mm()[0, 0, 2] / sc.length_mm - 1.0
+
+
 def test_long_column_strain_matches_periodic_fem():
     """Section law alone (no end effects): the ROM's homogeneous column against the FEM's
     periodic cell (generalized plane strain), relaxed at pH 8 and 360 K."""
     per = _ref("periodic_column")
-    from solver.rom import RomModel
     fine = min(per, key=lambda r: r["mesh_size_mm"])
-    sc = scenes.bending_block(1, 4, 0.0, d0_mm=fine["d_mm"], gel=GEL, smp=REF["smp"])
-    m = RomModel(sc, equilibrium=True, section_law="compliant")
-    for p in np.linspace(sc.ref_pH, fine["pH"], 7)[1:]:
-        assert m.step(float(p), fine["T_K"], 3600.0).ok
-    assert m.step(fine["pH"], fine["T_K"], 1e6).ok
-    strain = m.tip_position_mm()[0, 0, 2] / sc.length_mm - 1.0
+    strain = _column_strain(fine["d_mm"], fine["pH"], fine["T_K"])
     spread = max(r["strain"] for r in per) - min(r["strain"] for r in per)
     assert abs(strain - fine["strain"]) < 0.01 * fine["strain"] + spread, (strain, per)
+
+
+def test_long_column_core_size_sensitivity_matches_periodic_fem():
+    """What a row of unequal cores bends by: the homogeneous column's strain change per mm
+    of core diameter (cores 15 and 17 mm, relaxed at pH 8, 360 K) within 3 % of the FEM's
+    periodic cells' (finest mesh), plus the FEM's own change over its meshes."""
+    per = _ref("periodic_column_core_size")
+    (d0, a), (d1, b) = sorted((float(d), runs) for d, runs in per.items())
+    pairs = sorted(zip(a, b), key=lambda ab: ab[0]["mesh_size_mm"])
+    fem = [(y["strain"] - x["strain"]) / (d1 - d0) for x, y in pairs]
+    rom = (_column_strain(d1, pairs[0][1]["pH"], pairs[0][1]["T_K"]) -
+           _column_strain(d0, pairs[0][0]["pH"], pairs[0][0]["T_K"])) / (d1 - d0)
+    spread = max(fem) - min(fem)
+    assert abs(rom - fem[0]) < ANGLE_TOL * abs(fem[0]) + spread, (rom, fem)
 
 
 def _interior_rotation(reference_lever_arms=False):
