@@ -25,12 +25,8 @@ Cells: the eccentric cylinder (16.5 mm core 0.25 mm off centre, as
 Measured (2 mm), core material - wall, row / FEM: eccentric +0.021 / +0.007, row cells
 -0.051 / -0.057 and +0.088 / +0.093; Poisson force - wall: eccentric -0.093 / -0.002,
 row cells -0.035 / -0.040 and +0.315 / +0.059. So the row predicts the unequal row's
-material shifts, but not the eccentric cell's (no bending in either model here; the
-long eccentric column's FEM, which bends, has the core 0.023 mm off at 2.5 mm), and its
-Poisson-force centroid is far off for the larger core and for the eccentric one: a
-kernel that adds only the material shift turned the long curling column 0.466 -> 0.486
-deg/layer (FEM 0.496) and the 2 x 8 interior 0.341 -> 0.349 (FEM 0.339), one that adds
-both shifts 0.466 -> 0.466 and 0.345 (trial kernels, not kept).
+material shifts but not the eccentric cell's (neither model bends here), and its
+Poisson-force centroid is far off for the larger core and for the eccentric one.
 """
 from __future__ import annotations
 
