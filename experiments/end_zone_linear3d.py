@@ -23,11 +23,16 @@ Delta N*), beside the FEM's and the ROM end-zone model's.
 Reads the FEM cache of ``rom_vs_fem`` (no FEM run). ~2 min on the dev machine.
 
 The linear tilts are slopes over reference X; the FEM fits deformed nodes, ~1.1 x wider
-(divide by that to compare strictly). Measured (B2x4, nu_gel 0.25): wall-only top
--0.237 deg relaxed (FEM -0.253), face after Table 1 +0.010 / +0.079 for the two wall
-moduli (FEM +0.057), change on unloading -0.298 (FEM -0.394; the ROM's -0.462): the
-linear boundary layer explains the wall and the sign and size of the face tilts but not
-the unloading's 28 % gel shrinkage into a locked wall, a large-strain effect.
+(divide by that to compare strictly). Measured (B2x4, nu_gel 0.25; the FEM's 3 mm run and
+the ROM's rod): wall-only top -0.235 deg relaxed (FEM -0.279), face after Table 1 +0.010 /
++0.078 for the two wall moduli (FEM +0.031), change on unloading -0.297 (FEM -0.394; the
+ROM's -0.460): the linear boundary layer explains the wall and the sign and size of the
+face tilts but not the unloading's 28 % gel shrinkage into a locked wall, a large-strain
+effect. Pattern term (``pattern_rad``: the ROM's piecewise tilt formula fed with the
+field's own per-column region means, minus the face's least-squares tilt): +0.090 /
++0.028 deg for B2x4 (relaxed / 60 s wall), +0.045 / +0.014 for xi_t 0.5, against the
+FEM's +0.26 / +0.13 (``experiments/end_zone_regions.py``, deformed coordinates; ~1.17 x
+that in reference ones): the linear layer carries about a third of it.
 """
 from __future__ import annotations
 
@@ -104,6 +109,33 @@ def _plane(X, U, nodes, w):
     x = X[nodes, 0] - (w * X[nodes, 0]).sum() / w.sum()
     uz = U[nodes, 2]
     return (w * uz).sum() / w.sum(), (w * x * uz).sum() / (w * x * x).sum()
+
+
+def pattern_rad(sc, mesh, U):
+    """The face's pattern term of a field U: the ROM's piecewise tilt formula fed with the
+    field's per-column gel and wall mean top offsets (from the interior's plane sections
+    extrapolated to the top; ``end_zones.EndZones.corrections``: the wall about its hole
+    centre) minus the face's own least-squares tilt (rad, reference coordinates)."""
+    from experiments.end_zone_regions import column_regions
+    from solver.fem.simulate import _face_quads, plane_weights
+    X, L, D, Lh = mesh.nodes, sc.length_mm, sc.D_mm, sc.Lh
+    zs = [j * sc.h_mm for j in range(3, 6)]
+    sec = np.array([_plane(X, U, *plane_weights(X, _face_quads(mesh, z))) for z in zs])
+    r0, r1 = (np.polyval(np.polyfit(zs, sec[:, k], 1), L) for k in (0, 1))
+    xc = 0.5 * (Lh - 1) * D
+    face = _plane(X, U, *plane_weights(X, _face_quads(mesh, L)))[1] - r1
+    regs = column_regions(mesh, L, D, Lh)
+    Iu = Lh * D ** 4 / 12 + D * D * sum((i * D - xc) ** 2 for i in range(Lh))
+    m = 0.0
+    for i in range(Lh):
+        d = sc.cells[int(np.flatnonzero([c.column == i and c.layer == sc.Lv - 1
+                                         for c in sc.cells])[0])].d_top_mm
+        Ag = math.pi * d * d / 4
+        for reg, A in ((0, Ag), (1, D * D - Ag)):
+            nodes, w = regs[reg, i]
+            off = (w * U[nodes, 2]).sum() / w.sum() - (r0 + r1 * (i * D - xc))
+            m += A * off * (i * D - xc)
+    return m / Iu - face
 
 
 def end_corrections(sc, mesh, U):
@@ -197,12 +229,15 @@ def main(argv=None):
                            for ei, (U, _) in zip(e, cs))
                 pred[tag] = {k: dict(offset_mm=float(c[0]), tilt_deg=math.degrees(c[1]))
                              for k, c in zip(("face", "gel", "wall"), corr)}
+                pred[tag]["pattern_deg"] = math.degrees(sum(
+                    ei * pattern_rad(sc, mesh, U) for ei, (U, _) in zip(e, cs)))
             row["linear3d"][f"nu_gel {nug}"] = pred
             for k in E_hot:
                 p = pred[f"T1 E_w {k}"]
                 print(f"{case:8s} lin3D nu {nug} {k:7s} {p['face']['tilt_deg']:+11.3f} "
                       f"{pred['unload']['face']['tilt_deg']:+11.3f} {p['wall']['tilt_deg']:+11.3f} "
-                      f"{pred['unload']['wall']['tilt_deg']:+9.3f}", flush=True)
+                      f"{pred['unload']['wall']['tilt_deg']:+9.3f}  pattern "
+                      f"{p['pattern_deg']:+.3f}", flush=True)
         rows.append(row)
     out = dict(description="free-top end correction (deg, top plane minus the rod's "
                            "section): FEM (cache, 3 mm) and ROM (compliant law) against a "
