@@ -81,9 +81,9 @@ That pattern term (formula with the FEM's means minus the FEM's face) scales wit
 core difference and is locked through unloading: +0.26 / +0.24 deg (2 x 4), +0.13 /
 +0.12 (xi_t 0.5), +0.38 / +0.36 (2 x 8, incl. the rod's own error over 80 mm), and the
 bars' per-column wall offsets differ by 0.40 / 0.19 / 0.40 mm in the same ratio, both
-states. A faithful face needs that 3D pattern (the frame's free-end warping: a linear
-3D solve, ``experiments/end_zone_linear3d.py``, gets the wall top's tilt within 0.02
-deg).
+states. A faithful face needs that 3D pattern, and a nonlinear one: a linear 3D
+boundary layer (``experiments/end_zone_linear3d.py``) gets the wall top's tilt within
+0.04-0.08 deg but only about a third of the pattern term (+0.09 of the 2 x 4 block's).
 """
 from __future__ import annotations
 

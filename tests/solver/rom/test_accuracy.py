@@ -46,7 +46,7 @@ ROM_SUBSTEPS = 24
 #: (its wall-only top stays at 1.086 -> 1.085). The end-zone tilt is taken in deformed
 #: lateral coordinates like the FEM's plane fit (over the top section's lateral stretch,
 #: ~1.1); what remains is the gel bulge's distribution on the face (a linear 3D solve,
-#: experiments/end_zone_linear3d.py, gets the wall top within 0.02-0.04 deg but
+#: experiments/end_zone_linear3d.py, gets the wall top within 0.04-0.08 deg but
 #: under-predicts the unloading change by 25-30 %: a large-strain effect) and, on the curling column, the
 #: gel top sinking back into the locked wall far less in the FEM than in the shear-lag
 #: bar model. Stiffness: theta is the frame's rotation (the FEM's wall-only top plane,
