@@ -119,9 +119,7 @@ def pattern_rad(sc, mesh, U):
     from experiments.end_zone_regions import column_regions
     from solver.fem.simulate import _face_quads, plane_weights
     X, L, D, Lh = mesh.nodes, sc.length_mm, sc.D_mm, sc.Lh
-    zs = [j * sc.h_mm for j in range(3, 6)]
-    sec = np.array([_plane(X, U, *plane_weights(X, _face_quads(mesh, z))) for z in zs])
-    r0, r1 = (np.polyval(np.polyfit(zs, sec[:, k], 1), L) for k in (0, 1))
+    r0, r1 = _rod_top(sc, mesh, U)
     xc = 0.5 * (Lh - 1) * D
     face = _plane(X, U, *plane_weights(X, _face_quads(mesh, L)))[1] - r1
     regs = column_regions(mesh, L, D, Lh)
@@ -138,14 +136,22 @@ def pattern_rad(sc, mesh, U):
     return m / Iu - face
 
 
+def _rod_top(sc, mesh, U):
+    """(offset mm, tilt rad) of the interior's plane sections (z = 3h..5h) extrapolated
+    to the top."""
+    from solver.fem.simulate import _face_quads, plane_weights
+    X, L = mesh.nodes, sc.length_mm
+    zs = [j * sc.h_mm for j in range(3, 6)]
+    sec = np.array([_plane(X, U, *plane_weights(X, _face_quads(mesh, z))) for z in zs])
+    return [np.polyval(np.polyfit(zs, sec[:, k], 1), L) for k in (0, 1)]
+
+
 def end_corrections(sc, mesh, U):
     """{face, gel, wall: (offset mm, tilt rad)} of the top planes minus the interior's
     plane sections extrapolated to the top."""
     from solver.fem.simulate import _face_quads, plane_weights
     X, L = mesh.nodes, sc.length_mm
-    zs = [j * sc.h_mm for j in range(3, 6)]
-    sec = np.array([_plane(X, U, *plane_weights(X, _face_quads(mesh, z))) for z in zs])
-    rod = [np.polyval(np.polyfit(zs, sec[:, k], 1), L) for k in (0, 1)]
+    rod = _rod_top(sc, mesh, U)
     planes = {"face": plane_weights(X, _face_quads(mesh, L))}
     for reg, name in ((0, "gel"), (1, "wall")):
         planes[name] = R._region_plane(mesh, L, reg)[:2]
