@@ -161,24 +161,8 @@ def end_corrections(sc, mesh, U):
 def rom_states(case):
     """The ROM (compliant law, end zones) after Table 1 and after unloading: N* per
     column, gel tangent modulus, rod and face angles."""
-    from solver.rom import RomModel
-    from solver.rom.end_zones import EndZones
-    sc = R.make_scene(case)
-    model = RomModel(sc, elements_per_unit=2, equilibrium=True, section_law="compliant")
-    ez = EndZones(model)
-    nz, n = sc.n_zones, R.ROM_SUBSTEPS
-    proto = scenes.lock_and_unload()
-    pH0, T0 = np.full(nz, float(sc.ref_pH)), proto.steps[0].T_per_zone(nz)
     out = []
-    for k, st in enumerate(proto.steps):
-        pH1, T1 = st.pH_per_zone(nz), st.T_per_zone(nz)
-        for a in np.arange(1, n + 1) / n:
-            s = model.step(pH0 + a * (pH1 - pH0), T0 + (a - 0.5 / n) * (T1 - T0),
-                           st.duration_s / n)
-            if not s.ok:
-                raise RuntimeError(f"ROM step failed: {case} step {k}")
-            ez.update(st.duration_s / n, model.temperatures_K()[0])
-        pH0, T0 = pH1, T1
+    for k, model, ez in R.rom_end_zone_steps(R.make_scene(case), scenes.lock_and_unload()):
         if k in (6, 7):
             top = ez._element(0, ez._prony(1.0, model.temperatures_K()[0])[2])
             Ag = sum(c["Ag"] for c in ez.cols[0]["per"])

@@ -60,62 +60,19 @@ def column_regions(mesh, z0, D, Lh):
 
 
 def fem_top(scene, mesh_size_mm):
-    """FEM after Table 1 and unloading: per column the gel and wall regions' mean top z
-    (mm), and the whole face's angle."""
-    from solver.fem.simulate import build_solver, scene_mesh
-    proto = R.split_protocol(scenes.lock_and_unload(), 4, scene.ref_pH)
-    mesh = scene_mesh(scene, mesh_size_mm)
-    nz, zc = scene.n_zones, scene.zone_of_cell()
-    sol = build_solver(scene, mesh, T0_K=proto.steps[0].T_per_zone(nz)[zc][mesh.cell_index])
-    regs = column_regions(mesh, scene.length_mm, scene.D_mm, scene.Lh)
-    out = {}
-    for k, st in enumerate(proto.steps, start=1):
-        kw = dict(pH_cell=st.pH_per_zone(nz)[zc], T_cell=st.T_per_zone(nz)[zc],
-                  dt=st.duration_s, loads=np.zeros((mesh.n_nodes, 3)))
-        s = sol.solve_step(max_cuts=10, **kw)
-        if not s.converged:
-            s = sol.solve_step(max_cuts=16, line_search="energy", **kw)
-        if not s.converged:
-            raise RuntimeError(f"FEM did not converge: {s.message}")
-        if k % 4 == 0 and k // 4 - 1 in STATES:
-            x = sol.deformed_nodes()
-            z = {f"{'gel' if reg == 0 else 'wall'}{i}": float((w * x[n, 2]).sum() / w.sum())
-                 for (reg, i), (n, w) in regs.items()}
-            out[STATES[k // 4 - 1]] = z
-    return out
+    """FEM after Table 1 and unloading (``rom_vs_fem.fem_run``): per column the gel and
+    wall regions' mean top z (mm, keys gel<i>, wall<i>) and the whole face's angle."""
+    regs = {}
 
-
-def rom_top(scene, n_sub=R.ROM_SUBSTEPS):
-    """ROM (compliant law, end zones) after Table 1 and unloading: the rod's top plane
-    (tip z incl. the base zone's extra length, slope dz/dx), per column dg, dw, N*, and
-    the face angle; and the end-zone object (for ``formula_angle``)."""
-    from solver.rom import RomModel
-    from solver.rom.end_zones import EndZones
-    m = RomModel(scene, elements_per_unit=2, equilibrium=True, section_law="compliant")
-    ez = EndZones(m)
-    nz = scene.n_zones
-    proto = scenes.lock_and_unload()
-    pH0, T0 = np.full(nz, float(scene.ref_pH)), proto.steps[0].T_per_zone(nz)
-    out = {}
-    for k, st in enumerate(proto.steps):
-        pH1, T1 = st.pH_per_zone(nz), st.T_per_zone(nz)
-        for a in np.arange(1, n_sub + 1) / n_sub:
-            if not m.step(pH0 + a * (pH1 - pH0), T0 + (a - 0.5 / n_sub) * (T1 - T0),
-                          st.duration_s / n_sub).ok:
-                raise RuntimeError(f"ROM step failed at protocol step {k}")
-            ez.update(st.duration_s / n_sub, m.temperatures_K()[0])
-        pH0, T0 = pH1, T1
-        if k in STATES:
-            ub = ez.corrections()[3]
-            tip = m.tip_position_mm()[0, 0]
-            rod = float(m.bending_angle_deg()[0, 0])
-            _, t = m._local_nodes()
-            t = t[0, 0, -1]
-            out[STATES[k]] = dict(tip_z=float(tip[2] + ub), tip_x=float(tip[0]),
-                                  slope=float(-t[0] / t[2]), rod_deg=rod,
-                                  face_deg=float(ez.tip()[2]), dg=ez.dg.tolist(),
-                                  dw=ez.dw.tolist(), Nstar=ez.Nstar.tolist())
-    return out, ez
+    def means(mesh, x):
+        if not regs:
+            regs.update(column_regions(mesh, scene.length_mm, scene.D_mm, scene.Lh))
+        return {f"{'gel' if reg == 0 else 'wall'}{i}": float((w * x[n, 2]).sum() / w.sum())
+                for (reg, i), (n, w) in regs.items()}
+    r = R.fem_run(scene, scenes.lock_and_unload(), mesh_size_mm, 4, extra=means)
+    if not r["converged"]:
+        raise RuntimeError(f"FEM did not converge: {r['message']}")
+    return {name: r["steps"][k] for k, name in STATES.items()}
 
 
 def formula_angle(ez, dg, dw):
@@ -127,38 +84,52 @@ def formula_angle(ez, dg, dw):
     return ang
 
 
+def rom_top(scene, fem):
+    """ROM (compliant law, end zones) after Table 1 and unloading: per state the FEM's
+    region means relative to the ROM's rod top plane (tip z incl. the base zone's extra
+    length, the tangent's slope dz/dx; FEM frame: column i at x = i D), the ROM's dg, dw,
+    N*, rod and face angles, and the face angle of the ROM's formula fed with the FEM's
+    means (at that state), plus the end-zone object's column data."""
+    D, Lh = scene.D_mm, scene.Lh
+    out = {}
+    for k, m, ez in R.rom_end_zone_steps(scene, scenes.lock_and_unload()):
+        if k not in STATES:
+            continue
+        f = fem[STATES[k]]
+        tip = m.tip_position_mm()[0, 0]
+        t = m._local_nodes()[1][0, 0, -1]
+        z_tip, slope = tip[2] + ez.corrections()[3], -t[0] / t[2]
+        zr = [z_tip + slope * (i * D - tip[0]) for i in range(Lh)]
+        fg = [f[f"gel{i}"] - zr[i] for i in range(Lh)]
+        fw = [f[f"wall{i}"] - zr[i] for i in range(Lh)]
+        out[STATES[k]] = dict(fem_gel=fg, fem_wall=fw, rom_gel=ez.dg.tolist(),
+                              rom_wall=ez.dw.tolist(), Nstar=ez.Nstar.tolist(),
+                              rod_deg=float(m.bending_angle_deg()[0, 0]),
+                              rom_face_deg=float(ez.tip()[2]), fem_face_deg=f["angle_deg"],
+                              formula_with_fem_means_deg=formula_angle(ez, fg, fw))
+    return out, ez.cols[0]["per"]
+
+
 def analyse(name, scene, mesh_size_mm):
     t0 = time.perf_counter()
     fem = fem_top(scene, mesh_size_mm)
     t_fem = time.perf_counter() - t0
-    rom, ez = rom_top(scene)
-    D, Lh = scene.D_mm, scene.Lh
+    rom, per = rom_top(scene, fem)
     rows = []
     for st in STATES.values():
-        r, f = rom[st], fem[st]
-        per = ez.cols[0]["per"]
-        fg, fw = [], []
-        for i in range(Lh):
-            # the rod plane at the column centre (FEM frame: column i at x = i D)
-            zr = r["tip_z"] + r["slope"] * (i * D - r["tip_x"])
-            fg.append(f[f"gel{i}"] - zr)
-            fw.append(f[f"wall{i}"] - zr)
-        row = dict(case=name, state=st, fem_gel=fg, fem_wall=fw, rom_gel=r["dg"],
-                   rom_wall=r["dw"], Nstar=r["Nstar"], rod_deg=r["rod_deg"],
-                   rom_face_deg=r["face_deg"])
-        if Lh == 1 and scene.kind == "bending":
+        row = dict(case=name, state=st, **rom[st])
+        if scene.Lh == 1 and scene.kind == "bending":
             # compliance offset x area / N* after Table 1; on unloading that of the change
-            # (offset - its Table 1 value) / (N* - its Table 1 value)
-            c, b = per[0], (rows[-1] if st == "unload" else None)
-            d0 = dict(fg=0.0, fw=0.0, rg=0.0, rw=0.0, N=0.0)
-            if b is not None:
-                d0 = dict(fg=b["fem_gel"][0], fw=b["fem_wall"][0], rg=b["rom_gel"][0],
-                          rw=b["rom_wall"][0], N=b["Nstar"][0])
-            dN = r["Nstar"][0] - d0["N"]
-            row["c_fem"] = [(fg[0] - d0["fg"]) * c["Ag"] / dN, -(fw[0] - d0["fw"]) * c["Aw"] / dN]
-            row["c_rom"] = [(r["dg"][0] - d0["rg"]) * c["Ag"] / dN,
-                            -(r["dw"][0] - d0["rw"]) * c["Aw"] / dN]
-        row["formula_with_fem_means_deg"] = formula_angle(ez, fg, fw)
+            # from Table 1: (offset - its Table 1 value) / (N* - its Table 1 value)
+            b = rom["table1"] if st == "unload" else None
+
+            def change(key):
+                return row[key][0] - (b[key][0] if b else 0.0)
+            dN = change("Nstar")
+            row["c_fem"] = [change("fem_gel") * per[0]["Ag"] / dN,
+                            -change("fem_wall") * per[0]["Aw"] / dN]
+            row["c_rom"] = [change("rom_gel") * per[0]["Ag"] / dN,
+                            -change("rom_wall") * per[0]["Aw"] / dN]
         rows.append(row)
     return rows, t_fem
 
@@ -171,7 +142,6 @@ def main(argv=None):
     cases = [(f"B1x4 d{d:g}", scenes.bending_block(1, 4, 0.0, d0_mm=d, gel=R.GEL, smp=R.SMP),
               SINGLE_MESH) for d in SINGLE_D]
     cases += [(k, R.make_scene(k), h) for k, h in BLOCKS]
-    fem_face = json.loads(Path("experiments/results/rom_vs_fem_fem_cache.json").read_text())
     rows = []
     for name, sc, h in cases:
         rs, tf = analyse(name, sc, h)
@@ -193,9 +163,6 @@ def main(argv=None):
           "| that minus the FEM")
     for r in rows:
         if r["case"] in dict(BLOCKS):
-            key = f"{r['case']}@{dict(BLOCKS)[r['case']]:g}"
-            k = {v: k for k, v in STATES.items()}[r["state"]]
-            r["fem_face_deg"] = fem_face[key]["steps"][k]["angle_deg"]
             print(f"  {r['case']:8s} {r['state']:7s} {r['fem_face_deg']:.4f} | "
                   f"{r['rom_face_deg']:.4f} | {r['formula_with_fem_means_deg']:.4f} | "
                   f"{r['formula_with_fem_means_deg'] - r['fem_face_deg']:+.4f}  "

@@ -156,10 +156,11 @@ def _region_plane(mesh, z0, reg):
     return plane_weights(X, q) + (q,)
 
 
-def fem_run(scene, protocol, mesh_size_mm, time_split=4, record=None):
+def fem_run(scene, protocol, mesh_size_mm, time_split=4, record=None, extra=None):
     """FEM run (same set-up and post-processing as ``solver.fem.simulate_fem``) of the
     protocol split in ``time_split`` sub-ramps; returns per original step the angle, tip,
-    and the wall-only / gel-only top centroids (end-zone diagnostics)."""
+    and the wall-only / gel-only top centroids (end-zone diagnostics), plus what
+    ``extra(mesh, deformed nodes)`` returns (a dict), if given."""
     from solver.fem.simulate import (_face_quads, build_solver, plane_weights, scene_mesh,
                                      section_centroid)
     t0 = time.perf_counter()
@@ -192,6 +193,8 @@ def fem_run(scene, protocol, mesh_size_mm, time_split=4, record=None):
             rows.append(dict(angle_deg=tip_angle_deg(n), tip_mm=c.tolist(),
                              tip_tangent=n.tolist(), wall_top_mm=cw.tolist(),
                              wall_top_angle_deg=tip_angle_deg(nw), gel_top_mm=cg.tolist()))
+            if extra is not None:
+                rows[-1].update(extra(mesh, x))
             if record is not None:
                 print(f"  [{mesh_size_mm} mm] step {k // time_split}: angle "
                       f"{rows[-1]['angle_deg']:.4f} tip {np.round(c, 3)} "
@@ -463,6 +466,29 @@ def rom_run(scene, protocol, law, ramp=True, n_sub=ROM_SUBSTEPS, **kw):
     steps = [dict(angle_deg=float(a), tip_mm=np.asarray(t).tolist())
              for a, t in zip(h["bending_angle_deg"], h["tip_position_mm"])]
     return dict(converged=bool(r.converged), steps=steps, wall_time_s=time.perf_counter() - t0)
+
+
+def rom_end_zone_steps(scene, protocol, n_sub=ROM_SUBSTEPS, elements_per_unit=2):
+    """The ROM (compliant law) with end zones through ``protocol``, read as
+    ``simulate_rom(..., ramp=True)`` does (n_sub linear sub-ramps per step): yields
+    (k, model, end zones) after each protocol step k; both are live, read them before
+    the next. For diagnostics that need the end-zone state ``simulate_rom`` keeps inside."""
+    from solver.rom import RomModel
+    from solver.rom.end_zones import EndZones
+    m = RomModel(scene, elements_per_unit=elements_per_unit, equilibrium=True,
+                 section_law="compliant")
+    ez = EndZones(m)
+    nz = scene.n_zones
+    pH0, T0 = np.full(nz, float(scene.ref_pH)), protocol.steps[0].T_per_zone(nz)
+    for k, st in enumerate(protocol.steps):
+        pH1, T1 = st.pH_per_zone(nz), st.T_per_zone(nz)
+        for a in np.arange(1, n_sub + 1) / n_sub:
+            if not m.step(pH0 + a * (pH1 - pH0), T0 + (a - 0.5 / n_sub) * (T1 - T0),
+                          st.duration_s / n_sub).ok:
+                raise RuntimeError(f"ROM step failed at protocol step {k}")
+            ez.update(st.duration_s / n_sub, m.temperatures_K()[0])
+        pH0, T0 = pH1, T1
+        yield k, m, ez
 
 
 # ----------------------------------------------------------------------- tables

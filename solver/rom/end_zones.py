@@ -73,13 +73,13 @@ do not grow with the core (gel 1.03 / 1.04 / 0.99, wall 0.87 / 0.85 / 0.83 for 1
 gel's sink compliance scales with the core in both (FEM 1.41 / 1.56 / 1.71, ROM 1.50 /
 1.62 / 1.75). On the 2 x 4 block the FEM's two wall tops sit alike (-1.12 / -1.16 mm
 after Table 1: the frame is one body) where the per-column bars put them 0.4 mm apart
-(-1.35 / -1.75); and the tilt formula fed with the FEM's own region means gives 1.661 /
+(-1.35 / -1.75); and the tilt formula fed with the FEM's own region means gives 1.669 /
 1.236 deg against the FEM's 1.405 / 1.000 after Table 1 / unloading: the face plane
 depends on the pattern inside the regions (outer walls lower than the shared one, gel
 domes riding on their rims), which the bars' wall asymmetry happens to stand in for.
 That pattern term (formula with the FEM's means minus the FEM's face) scales with the
 core difference and is locked through unloading: +0.26 / +0.24 deg (2 x 4), +0.13 /
-+0.12 (xi_t 0.5), +0.38 / +0.36 (2 x 8, incl. the rod's own error over 80 mm), and the
++0.12 (xi_t 0.5), +0.39 / +0.36 (2 x 8, incl. the rod's own error over 80 mm), and the
 bars' per-column wall offsets differ by 0.40 / 0.19 / 0.40 mm in the same ratio, both
 states. A faithful face needs that 3D pattern, and a nonlinear one: a linear 3D
 boundary layer (``experiments/end_zone_linear3d.py``) gets the wall top's tilt within
