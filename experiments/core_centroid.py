@@ -41,9 +41,9 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 
 from experiments import rom_vs_fem as R
+from experiments.eccentric_column import column
 from solver import scenes
 from solver.rom import wall_modes as wm
-from solver.scenes.scene import Cell, Scene
 
 SIGMA = 0.25
 NU_CORE = 0.0
@@ -161,9 +161,8 @@ def fem_shifts(name, mesh_size_mm):
     """The FEM rollers cell's gel-force and Poisson-force centroids minus the wall's."""
     cells = CELLS[name]
     if name == "eccentric":
-        d, ox, oy = cells[0]
-        sc = Scene("curling", (Cell(0, 0, d, d, (ox, oy), (ox, oy), zone=0),), 1, 1, 20.0, 10.0,
-                   "square", R.GEL, R.SMP, 2.0, plane="yz")
+        d, _, oy = cells[0]
+        sc = column(Lv=1, d_mm=d, offset_mm=oy)
         ax = 1
     else:
         sc = scenes.bending_block(2, 1, 1.0, gel=R.GEL, smp=R.SMP)
