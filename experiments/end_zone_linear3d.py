@@ -161,14 +161,13 @@ def end_corrections(sc, mesh, U):
 def rom_states(case):
     """The ROM (compliant law, end zones) after Table 1 and after unloading: N* per
     column, gel tangent modulus, rod and face angles."""
-    out = []
-    for k, model, ez in R.rom_end_zone_steps(R.make_scene(case), scenes.lock_and_unload()):
-        if k in (6, 7):
-            top = ez._element(0, ez._prony(1.0, model.temperatures_K()[0])[2])
-            Ag = sum(c["Ag"] for c in ez.cols[0]["per"])
-            out.append(dict(Nstar=ez.Nstar.tolist(), Eg=sum(t[1] for t in top) / Ag,
-                            rod=float(model.bending_angle_deg()[0, 0]), face=ez.tip()[2]))
-    return out
+    def read(k, model, ez):
+        top = ez._element(0, ez._prony(1.0, model.temperatures_K()[0])[2])
+        Ag = sum(c["Ag"] for c in ez.cols[0]["per"])
+        return dict(Nstar=ez.Nstar.tolist(), Eg=sum(t[1] for t in top) / Ag,
+                    rod=float(model.bending_angle_deg()[0, 0]), face=ez.tip()[2])
+    st = R.rom_end_zone_states(R.make_scene(case), scenes.lock_and_unload(), read, (6, 7))
+    return [st[6], st[7]]
 
 
 def main(argv=None):

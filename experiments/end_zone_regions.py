@@ -91,10 +91,9 @@ def rom_top(scene, fem):
     N*, rod and face angles, and the face angle of the ROM's formula fed with the FEM's
     means (at that state), plus the end-zone object's column data."""
     D, Lh = scene.D_mm, scene.Lh
-    out = {}
-    for k, m, ez in R.rom_end_zone_steps(scene, scenes.lock_and_unload()):
-        if k not in STATES:
-            continue
+    per = []
+
+    def read(k, m, ez):
         f = fem[STATES[k]]
         tip = m.tip_position_mm()[0, 0]
         t = m._local_nodes()[1][0, 0, -1]
@@ -102,12 +101,13 @@ def rom_top(scene, fem):
         zr = [z_tip + slope * (i * D - tip[0]) for i in range(Lh)]
         fg = [f[f"gel{i}"] - zr[i] for i in range(Lh)]
         fw = [f[f"wall{i}"] - zr[i] for i in range(Lh)]
-        out[STATES[k]] = dict(fem_gel=fg, fem_wall=fw, rom_gel=ez.dg.tolist(),
-                              rom_wall=ez.dw.tolist(), Nstar=ez.Nstar.tolist(),
-                              rod_deg=float(m.bending_angle_deg()[0, 0]),
-                              rom_face_deg=float(ez.tip()[2]), fem_face_deg=f["angle_deg"],
-                              formula_with_fem_means_deg=formula_angle(ez, fg, fw))
-    return out, ez.cols[0]["per"]
+        per[:] = ez.cols[0]["per"]
+        return dict(fem_gel=fg, fem_wall=fw, rom_gel=ez.dg.tolist(), rom_wall=ez.dw.tolist(),
+                    Nstar=ez.Nstar.tolist(), rod_deg=float(m.bending_angle_deg()[0, 0]),
+                    rom_face_deg=float(ez.tip()[2]), fem_face_deg=f["angle_deg"],
+                    formula_with_fem_means_deg=formula_angle(ez, fg, fw))
+    st = R.rom_end_zone_states(scene, scenes.lock_and_unload(), read, tuple(STATES))
+    return {STATES[k]: v for k, v in st.items()}, per
 
 
 def analyse(name, scene, mesh_size_mm):

@@ -468,27 +468,21 @@ def rom_run(scene, protocol, law, ramp=True, n_sub=ROM_SUBSTEPS, **kw):
     return dict(converged=bool(r.converged), steps=steps, wall_time_s=time.perf_counter() - t0)
 
 
-def rom_end_zone_steps(scene, protocol, n_sub=ROM_SUBSTEPS, elements_per_unit=2):
-    """The ROM (compliant law) with end zones through ``protocol``, read as
-    ``simulate_rom(..., ramp=True)`` does (n_sub linear sub-ramps per step): yields
-    (k, model, end zones) after each protocol step k; both are live, read them before
-    the next. For diagnostics that need the end-zone state ``simulate_rom`` keeps inside."""
-    from solver.rom import RomModel
-    from solver.rom.end_zones import EndZones
-    m = RomModel(scene, elements_per_unit=elements_per_unit, equilibrium=True,
-                 section_law="compliant")
-    ez = EndZones(m)
-    nz = scene.n_zones
-    pH0, T0 = np.full(nz, float(scene.ref_pH)), protocol.steps[0].T_per_zone(nz)
-    for k, st in enumerate(protocol.steps):
-        pH1, T1 = st.pH_per_zone(nz), st.T_per_zone(nz)
-        for a in np.arange(1, n_sub + 1) / n_sub:
-            if not m.step(pH0 + a * (pH1 - pH0), T0 + (a - 0.5 / n_sub) * (T1 - T0),
-                          st.duration_s / n_sub).ok:
-                raise RuntimeError(f"ROM step failed at protocol step {k}")
-            ez.update(st.duration_s / n_sub, m.temperatures_K()[0])
-        pH0, T0 = pH1, T1
-        yield k, m, ez
+def rom_end_zone_states(scene, protocol, read, steps, n_sub=ROM_SUBSTEPS):
+    """{k: read(k, model, end zones)} after each protocol step k in ``steps`` of the ROM
+    (compliant law, end zones) run as ``rom_run`` runs it (``simulate_rom``'s ``on_step``):
+    for diagnostics that need the end-zone state the Result does not carry."""
+    from solver.rom import simulate_rom
+    out = {}
+
+    def on_step(k, model, ez):
+        if k in steps:
+            out[k] = read(k, model, ez)
+    r = simulate_rom(scene, protocol, ramp=True, time_substeps=n_sub, section_law="compliant",
+                     end_zones=True, on_step=on_step)
+    if not r.converged:
+        raise RuntimeError(f"ROM did not converge: {r.message}")
+    return out
 
 
 # ----------------------------------------------------------------------- tables

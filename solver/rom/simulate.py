@@ -14,7 +14,7 @@ from .model import RomModel
 
 def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per_unit: int = 2,
                  equilibrium: bool = True, time_substeps: int = 12, ramp: bool = False,
-                 end_zones: bool = False, **options) -> Result:
+                 end_zones: bool = False, on_step=None, **options) -> Result:
     """Step ``scene`` through ``protocol`` (None: Table 1) with one ``RomModel`` copy.
 
     ``equilibrium=True`` (default, the paper's quasi-static reading): the gel is at
@@ -30,6 +30,9 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
     undeformed axis (+z; for a gripper finger 0's own axis, per-finger values in
     ``extras``), i.e. ``solver.result.tip_angle_deg`` of the tip tangent in the rod's
     frame. Stops at the first step that fails to converge (``converged=False``).
+    ``on_step(k, model, end_zones)``, if given, is called after each converged protocol
+    step k with the live model and end-zone object (None without end zones): for
+    diagnostics that read state the Result does not carry.
     """
     protocol = table1() if protocol is None else protocol
     if not isinstance(protocol, Protocol):
@@ -88,6 +91,8 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
         hist["converged"].append(ok)
         hist["iterations"].append(its)
         hist["substeps"].append(subs)
+        if ok and on_step is not None:
+            on_step(k, model, ez)
         if not ok:
             converged = False
             message = (f"step {k} (pH {st.pH}, T {st.T_K} K, {st.duration_s} s) did not "
