@@ -784,21 +784,16 @@ def main(argv=None):
     todo += [(f"periodic2@{h:g}", periodic_block_fem, h) for h in bmeshes]
     todo += [(f"periodic_d{d:g}@{h:g}", functools.partial(periodic_column_fem, d_mm=d), h)
              for d in PERIODIC_D for h in pmeshes]
-    if True:
-        for key, fun, h in todo:
-            if key not in cache:
-                print(f"FEM {key} ...", flush=True)
-                cache[key] = fun(h)
-                fem_cache_path(args).write_text(json.dumps(cache, indent=1))
-                print(f"  -> {cache[key]}", flush=True)
-    for name, fun, ms in (("long2x16", long_block_interior_fem, LONG_MESHES),
-                          ("longC1x16", long_curl_interior_fem, LONG_CURL_MESHES)):
-        for h in ms:
-            key = f"{name}@{h:g}"
-            if key not in cache:
-                print(f"FEM {key} ...", flush=True)
-                cache[key] = fun(h)
-                fem_cache_path(args).write_text(json.dumps(cache, indent=1))
+    todo += [(f"{name}@{h:g}", fun, h)
+             for name, fun, ms in (("long2x16", long_block_interior_fem, LONG_MESHES),
+                                   ("longC1x16", long_curl_interior_fem, LONG_CURL_MESHES))
+             for h in ms]
+    for key, fun, h in todo:
+        if key not in cache:
+            print(f"FEM {key} ...", flush=True)
+            cache[key] = fun(h)
+            fem_cache_path(args).write_text(json.dumps(cache, indent=1))
+            print(f"  -> {cache[key]}", flush=True)
     if args.fem_only:
         return
     tab = build_tables(cache, cases, meshes, args.quick)
