@@ -156,16 +156,18 @@ def _region_plane(mesh, z0, reg):
     return plane_weights(X, q) + (q,)
 
 
-def fem_run(scene, protocol, mesh_size_mm, time_split=4, record=None, extra=None):
+def fem_run(scene, protocol, mesh_size_mm, time_split=4, record=None, extra=None, counts=None):
     """FEM run (same set-up and post-processing as ``solver.fem.simulate_fem``) of the
     protocol split in ``time_split`` sub-ramps; returns per original step the angle, tip,
     and the wall-only / gel-only top centroids (end-zone diagnostics), plus what
-    ``extra(mesh, deformed nodes)`` returns (a dict), if given."""
+    ``extra(mesh, deformed nodes)`` returns (a dict), if given. ``counts``: division
+    counts overriding the mesh size's (``build_block_mesh``: n_circ, n_gel_radial,
+    n_wall_radial, nz_per_layer)."""
     from solver.fem.simulate import (_face_quads, build_solver, plane_weights, scene_mesh,
                                      section_centroid)
     t0 = time.perf_counter()
     proto = split_protocol(protocol, time_split, scene.ref_pH)
-    mesh = scene_mesh(scene, mesh_size_mm)
+    mesh = scene_mesh(scene, mesh_size_mm, **(counts or {}))
     nz, zc = scene.n_zones, scene.zone_of_cell()
     T0 = proto.steps[0].T_per_zone(nz)[zc][mesh.cell_index]
     sol = build_solver(scene, mesh, T0_K=T0)

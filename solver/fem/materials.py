@@ -205,7 +205,7 @@ class SMPAdapter(MaterialAdapter):
     def from_params(cls, p="pla", kernel=None):
         """From an ``SMPParams`` or preset name of ``solver.materials.smp_params``
         (E_inf_MPa, prony_E_MPa, prony_tau_s, nu, WLF Tg_K/C1/C2_K with the law's
-        clamp of log10 a_T), imported lazily."""
+        clamp of log10 a_T, and its ``strain_law``'s kernel), imported lazily."""
         from ..materials import _smp_kernels as _k
         from ..materials.smp_params import get_smp_preset
         P = get_smp_preset(p)
@@ -216,6 +216,8 @@ class SMPAdapter(MaterialAdapter):
             _k.log10_shift_many(T, P.Tg_K, P.C1, P.C2_K, out)
             return np.power(10.0, out)
 
+        if kernel is None and P.strain_law == "neo_hookean":
+            kernel = _k.smp_pk2_nh
         ad = cls(P.E_inf_MPa, P.prony_E_MPa, P.prony_tau_s, P.nu, shift=shift, kernel=kernel)
         ad.params = P
         return ad

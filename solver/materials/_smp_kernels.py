@@ -10,6 +10,9 @@ Stress E_inf eps + sum h_i, consistent tangent E_inf + sum E_i g_i.
 and PK2 stress, with one isotropic unit-modulus matrix D1(nu) for all branches
 (constant Poisson ratio). Voigt order (11, 22, 33, 12, 23, 13), engineering shears.
 
+``smp_pk2_nh``: the same recursion on the stress of a unit compressible neo-Hookean law
+instead of St Venant-Kirchhoff (``SMPParams.strain_law``).
+
 Old state is read-only and the new one goes to separate arrays so the caller can
 discard a Newton iterate without copying.
 """
@@ -141,3 +144,80 @@ def smp_pk2(F, E_old, h_old, dxi, E_inf, E, tau, nu, S, D, E_new, h_new):
         for I in range(6):
             for J in range(6):
                 D[q, I, J] = tan * D1[I, J]
+
+
+@njit(cache=True)
+def smp_pk2_nh(F, S0_old, h_old, dxi, E_inf, E, tau, nu, S, D, S0_new, h_new):
+    """``smp_pk2`` with a compressible neo-Hookean unit law (Simo's finite
+    viscoelasticity, ``SMPParams.strain_law`` "neo_hookean"):
+
+        S0(C) = mu (I - C^-1) + lam ln J C^-1       (Young's modulus 1, Poisson ratio nu)
+        h_i <- exp(-x_i) h_i + E_i g(x_i) (S0_new - S0_old),  S = E_inf S0 + sum h_i,
+        D = (E_inf + sum E_i g_i) dS0/dE.
+
+    The per-point state S0_old / S0_new (n,6) is the unit stress S0 (Voigt, no factor 2),
+    where ``smp_pk2`` keeps the Green-Lagrange strain; both are zero at rest. Equal to
+    ``smp_pk2`` to first order in the strain. Returns the number of points with
+    det C <= 0 (their outputs are zero).
+    """
+    n = F.shape[0]
+    nb = E.shape[0]
+    lam = nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
+    mu = 0.5 / (1.0 + nu)
+    C = np.empty((3, 3))
+    Ci = np.empty((3, 3))
+    nbad = 0
+    for q in range(n):
+        for i in range(3):
+            for j in range(3):
+                c = 0.0
+                for m in range(3):
+                    c += F[q, m, i] * F[q, m, j]
+                C[i, j] = c
+        detC = (C[0, 0] * (C[1, 1] * C[2, 2] - C[1, 2] * C[2, 1])
+                - C[0, 1] * (C[1, 0] * C[2, 2] - C[1, 2] * C[2, 0])
+                + C[0, 2] * (C[1, 0] * C[2, 1] - C[1, 1] * C[2, 0]))
+        if not detC > 0.0:
+            nbad += 1
+            for I in range(6):
+                S[q, I] = 0.0
+                S0_new[q, I] = 0.0
+                for J in range(6):
+                    D[q, I, J] = 0.0
+            continue
+        Ci[0, 0] = (C[1, 1] * C[2, 2] - C[1, 2] * C[2, 1]) / detC
+        Ci[0, 1] = (C[0, 2] * C[2, 1] - C[0, 1] * C[2, 2]) / detC
+        Ci[0, 2] = (C[0, 1] * C[1, 2] - C[0, 2] * C[1, 1]) / detC
+        Ci[1, 1] = (C[0, 0] * C[2, 2] - C[0, 2] * C[2, 0]) / detC
+        Ci[1, 2] = (C[0, 2] * C[1, 0] - C[0, 0] * C[1, 2]) / detC
+        Ci[2, 2] = (C[0, 0] * C[1, 1] - C[0, 1] * C[1, 0]) / detC
+        Ci[1, 0] = Ci[0, 1]
+        Ci[2, 0] = Ci[0, 2]
+        Ci[2, 1] = Ci[1, 2]
+        lnJ = 0.5 * math.log(detC)
+        tan = E_inf
+        for I in range(6):
+            i = VOIGT[I, 0]
+            j = VOIGT[I, 1]
+            s0 = mu * ((1.0 if i == j else 0.0) - Ci[i, j]) + lam * lnJ * Ci[i, j]
+            S0_new[q, I] = s0
+            S[q, I] = E_inf * s0
+        for b in range(nb):
+            x = dxi[q] / tau[b]
+            g = g_factor(x)
+            ex = math.exp(-x)
+            tan += E[b] * g
+            for I in range(6):
+                h = ex * h_old[q, b, I] + E[b] * g * (S0_new[q, I] - S0_old[q, I])
+                h_new[q, b, I] = h
+                S[q, I] += h
+        a = mu - lam * lnJ
+        for I in range(6):
+            i = VOIGT[I, 0]
+            j = VOIGT[I, 1]
+            for J in range(6):
+                k = VOIGT[J, 0]
+                m = VOIGT[J, 1]
+                D[q, I, J] = tan * (lam * Ci[i, j] * Ci[k, m]
+                                    + a * (Ci[i, k] * Ci[j, m] + Ci[i, m] * Ci[j, k]))
+    return nbad

@@ -96,8 +96,10 @@ def fit_pla_prony(E298_MPa=1000.0, ETg_MPa=400.0, ratio_295_360=10.0, *,
 class SMPLaw:
     """The SMP law on arrays of points: thin holder that validates, then calls kernels.
 
-    State per point: committed Green-Lagrange strain E (6,) and branch stresses h
-    (nb, 6); ``pk2`` returns the trial state, which the caller commits on convergence.
+    State per point: committed Green-Lagrange strain E (6,) (for ``strain_law``
+    "neo_hookean": the unit law's stress S0, see ``_smp_kernels.smp_pk2_nh``) and branch
+    stresses h (nb, 6); ``pk2`` returns the trial state, which the caller commits on
+    convergence.
     """
 
     def __init__(self, params="pla"):
@@ -144,7 +146,8 @@ class SMPLaw:
         S, E_new = np.empty((n, 6)), np.empty((n, 6))
         D, h_new = np.empty((n, 6, 6)), np.empty((n, self.n_branches, 6))
         p = self.params
-        _k.smp_pk2(np.ascontiguousarray(F.reshape(n, 3, 3)),
+        kernel = _k.smp_pk2 if p.strain_law == "svk" else _k.smp_pk2_nh
+        kernel(np.ascontiguousarray(F.reshape(n, 3, 3)),
                    np.ascontiguousarray(E_old.reshape(n, 6)),
                    np.ascontiguousarray(h_old.reshape(n, self.n_branches, 6)),
                    dxi, p.E_inf_MPa, self._E, self._tau, p.nu, S, D, E_new, h_new)

@@ -48,7 +48,8 @@ from dataclasses import dataclass, replace
 
 from .._validate import check_choice, check_scalar
 
-LOG10_AT_MAX = 30.0      # clamp of log10 a_T (WLF is singular at T = Tg - C2)
+LOG10_AT_MAX = 30.0
+STRAIN_LAWS = ("svk", "neo_hookean")      # clamp of log10 a_T (WLF is singular at T = Tg - C2)
 
 # --- PLA one-branch fit, from fit_pla_prony() (see module docstring) -------------
 PLA_TG_K, PLA_C1, PLA_C2_K = 334.0, 6.14, 293.0
@@ -73,6 +74,14 @@ class SMPParams:
         prony_tau_s: branch relaxation times at Tg, s, each > 0.
         nu: Poisson ratio, constant, in (-1, 0.5).
         t_obs_s: loading time that defines the effective modulus E_eff(T), s.
+        strain_law: finite-strain form of the law, one of ``STRAIN_LAWS``: "svk"
+            (default; the Prony recursion on Green-Lagrange strain / PK2 stress, i.e. a
+            St Venant-Kirchhoff unit law, physics.md sec. 2, meant for small strains) or
+            "neo_hookean" (the same recursion on the stress of a unit compressible
+            neo-Hookean law, Simo 1987; equal to "svk" to first order in the strain,
+            but it stiffens in compression where SVK's nominal stress peaks at a stretch
+            of 1/sqrt(3) and falls to zero). Full model only so far
+            (``experiments/smp_law_study.py`` measures what it changes).
     """
 
     name: str
@@ -84,6 +93,7 @@ class SMPParams:
     prony_tau_s: tuple
     nu: float = PLA_NU
     t_obs_s: float = PLA_T_OBS_S
+    strain_law: str = "svk"
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -94,6 +104,7 @@ class SMPParams:
         check_scalar("E_inf_MPa", self.E_inf_MPa, 0.0, 1e6, lo_open=True)
         check_scalar("nu", self.nu, -1.0, 0.5, lo_open=True, hi_open=True)
         check_scalar("t_obs_s", self.t_obs_s, 0.0, 1e12, lo_open=True)
+        check_choice("strain_law", self.strain_law, STRAIN_LAWS)
         # Coerce to tuples of floats so the frozen object is hashable and lists work.
         Es = tuple(float(check_scalar(f"prony_E_MPa[{i}]", e, 0.0, 1e6, lo_open=True))
                    for i, e in enumerate(self.prony_E_MPa))

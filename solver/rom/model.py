@@ -159,6 +159,9 @@ class RomModel:
         # materials
         self.gp, self.P, self.Pu, self.lnJ = gel_tables(scene.gel, float(scene.ref_pH))
         self.smp = get_smp_preset(scene.smp)
+        if self.smp.strain_law != "svk":
+            raise ValueError(f"scene.smp.strain_law={self.smp.strain_law!r}: the ROM implements "
+                             "'svk' only (the full model, model='fem', has both)")
         self.sp = np.array([self.smp.E_inf_MPa, self.smp.Tg_K, self.smp.C1, self.smp.C2_K,
                             self.smp.nu])
         self.pE = np.array(self.smp.prony_E_MPa)

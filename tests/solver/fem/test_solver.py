@@ -18,6 +18,7 @@ from solver.fem.materials import GelAdapter, MaterialContext, SMPAdapter, SVKAda
 from solver.fem.solver import FEMSolver
 from solver.materials import _gel_stress, free_swelling_stretch
 from solver.materials.gel import GelLaw, ph_to_x
+from solver.materials.smp_params import get_smp_preset
 
 TOL = 1e-9
 
@@ -28,7 +29,7 @@ def _one(X, H, mat, element="auto", **kw):
 
 # ----------------------------------------------------------------- element level
 @pytest.mark.parametrize("nenh", [0, 3])
-@pytest.mark.parametrize("law", ["svk", "gel", "smp"])
+@pytest.mark.parametrize("law", ["svk", "gel", "smp", "smp_nh"])
 def test_element_tangent_matches_finite_differences(nenh, law):
     rng = np.random.default_rng(1)
     X, H = box_mesh(1, 1, 1, 1.0, 1.2, 0.8)
@@ -36,8 +37,10 @@ def test_element_tangent_matches_finite_differences(nenh, law):
     H = np.arange(8)[None]
     mat = {"svk": lambda: SVKAdapter(100.0, 0.3, stretch0=1.02),
            "gel": lambda: GelAdapter(ref_pH=2.0),
-           "smp": lambda: SMPAdapter.from_params("pla")}[law]().bind(8)
-    if law == "smp":
+           "smp": lambda: SMPAdapter.from_params("pla"),
+           "smp_nh": lambda: SMPAdapter.from_params(
+               get_smp_preset("pla").with_(strain_law="neo_hookean"))}[law]().bind(8)
+    if law in ("smp", "smp_nh"):
         mat.E_old[:] = 1e-3 * rng.standard_normal((8, 6))
         mat.h_old[:] = 0.5 * rng.standard_normal(mat.h_old.shape)
     ctx = MaterialContext(np.full(8, 5.0), np.full(8, 340.0), np.full(8, 330.0), dt=30.0)

@@ -223,3 +223,108 @@ def test_bad_inputs_are_rejected():
         TWO.with_(nu=0.5)
     with pytest.raises(ValueError, match="T_K"):
         smp_modulus_MPa(np.array([300.0, np.nan]))
+
+
+# ------------------------------------------------ neo-Hookean finite-strain form
+NH_TWO = TWO.with_(strain_law="neo_hookean")
+
+
+def _nh_uniaxial(lam, nu):
+    """Closed form of the unit (E = 1) compressible neo-Hookean law in uniaxial stress:
+    the lateral stretch t with S0_xx = mu (1 - 1/t^2) + l ln(t^2 lam) / t^2 = 0, and
+    S0_zz = mu (1 - 1/lam^2) + l ln(t^2 lam) / lam^2."""
+    from scipy.optimize import brentq
+    mu, l = 0.5 / (1 + nu), nu / ((1 + nu) * (1 - 2 * nu))
+    t = brentq(lambda t: mu * (t * t - 1) + l * math.log(t * t * lam), 1e-3, 10.0, xtol=1e-15)
+    return t, mu * (1 - lam ** -2) + l * math.log(t * t * lam) / lam ** 2
+
+
+def test_nh_equals_svk_to_first_order_and_not_beyond():
+    rng = np.random.default_rng(3)
+    G = rng.normal(0, 1, (3, 3, 3))
+    d = []
+    for a in (1e-3, 1e-4):
+        F = np.eye(3) + a * G
+        Ss = SMPLaw(TWO).pk2(F, *SMPLaw(TWO).initial_state(3), 3.0, 340.0)[0]
+        Sn = SMPLaw(NH_TWO).pk2(F, *SMPLaw(NH_TWO).initial_state(3), 3.0, 340.0)[0]
+        d.append(np.abs(Sn - Ss).max() / np.abs(Ss).max())
+    assert d[0] < 1e-2 and d[1] < 0.2 * d[0]       # relative difference O(strain)
+    F = np.diag([0.9, 0.9, 1.2])[None]
+    Ss = SMPLaw(TWO).pk2(F, *SMPLaw(TWO).initial_state(1), 3.0, 340.0)[0]
+    Sn = SMPLaw(NH_TWO).pk2(F, *SMPLaw(NH_TWO).initial_state(1), 3.0, 340.0)[0]
+    assert abs(Sn[0, 2] - Ss[0, 2]) > 0.05 * abs(Ss[0, 2])  # 20 %: the laws differ
+
+
+def test_nh_tangent_against_finite_differences():
+    law = SMPLaw(NH_TWO)
+    rng = np.random.default_rng(4)
+    S0_old = rng.normal(0, 0.01, (1, 6))
+    h_old = rng.normal(0, 5.0, (1, 2, 6))
+    E0 = rng.normal(0, 0.1, 6)
+    R = _rotation([1, -2, 0.5], 1.1)
+    _, D, _, _ = law.pk2(_F_from_green(E0, R)[None], S0_old, h_old, 3.0, 340.0)
+    fd = np.empty((6, 6))
+    step = 1e-6
+    for J in range(6):
+        Sp = law.pk2(_F_from_green(E0 + step * np.eye(6)[J], R)[None], S0_old, h_old, 3.0,
+                     340.0)[0]
+        Sm = law.pk2(_F_from_green(E0 - step * np.eye(6)[J], R)[None], S0_old, h_old, 3.0,
+                     340.0)[0]
+        fd[:, J] = (Sp[0] - Sm[0]) / (2 * step)
+    assert np.max(np.abs(fd - D[0])) / np.max(np.abs(D[0])) < 1e-6
+    assert np.max(np.abs(D[0] - D[0].T)) < 1e-12 * np.max(np.abs(D[0]))
+
+
+def test_nh_rigid_rotation_invariance():
+    law = SMPLaw(NH_TWO)
+    rng = np.random.default_rng(5)
+    F = np.eye(3) + rng.normal(0, 0.1, (4, 3, 3))
+    S0_old, h_old = rng.normal(0, 0.01, (4, 6)), rng.normal(0, 3.0, (4, 2, 6))
+    R = _rotation([0.3, -1, 2], 2.1)
+    for x, y in zip(law.pk2(F, S0_old, h_old, 10.0, 320.0), law.pk2(R @ F, S0_old, h_old, 10.0,
+                                                                   320.0)):
+        np.testing.assert_allclose(x, y, rtol=1e-10, atol=1e-10)
+
+
+def test_nh_confined_compression_stiffens_where_svk_collapses():
+    """A wall squeezed between two swelling cores (F = diag(lam, 1, 1)): SVK's nominal
+    stress lam S_xx peaks (at lam = 1/sqrt(3) in 1D) and returns to zero, the
+    neo-Hookean one grows without bound as J -> 0."""
+    lams = np.linspace(1.0, 0.1, 91)
+    out = {}
+    for p in (TWO, NH_TWO):
+        law = SMPLaw(p)
+        F = np.zeros((lams.size, 3, 3))
+        F[:, 0, 0], F[:, 1, 1], F[:, 2, 2] = lams, 1.0, 1.0
+        S = law.pk2(F, *law.initial_state(lams.size), 1e12, 360.0)[0]   # relaxed
+        out[p.strain_law] = lams * S[:, 0]
+    svk, nh = out["svk"], out["neo_hookean"]
+    assert np.all(np.diff(nh) < 0) and nh[-1] < -10 * abs(nh[10])
+    assert lams[np.argmin(svk)] == pytest.approx(1 / math.sqrt(3), abs=0.011)   # peak
+    assert abs(svk[-1]) < 0.3 * abs(np.min(svk))          # and on toward zero: collapse
+
+
+@pytest.mark.parametrize("T_K", [334.0, 350.0])
+def test_nh_uniaxial_relaxation_is_the_1d_recursion_on_the_unit_stress(T_K):
+    """Along a uniaxial path whose lateral stretch makes the unit law's lateral stress
+    vanish, every branch stays uniaxial: S_zz is the 1D Prony recursion on S0_zz(lam)
+    (what a fibre model of the wall can use), 20 % stretch, ramp then hold."""
+    law = SMPLaw(NH_TWO)
+    S0_st, h_st = law.initial_state(1)
+    h1, h1n, f_old = np.zeros(2), np.zeros(2), 0.0
+    times = np.concatenate([np.linspace(0.5, 5, 10), np.geomspace(6, 500, 30)])
+    t_old = 0.0
+    for t in times:
+        lam = 1.0 + 0.2 * min(t / 5.0, 1.0)
+        tl, f = _nh_uniaxial(lam, TWO.nu)
+        S, _, S0_st, h_st = law.pk2(np.diag([tl, tl, lam])[None], S0_st, h_st, t - t_old, T_K)
+        dxi = law.reduced_time_increment(t - t_old, T_K)
+        s1, _ = K.prony_update_1d(f - f_old, h1, law._E, law._tau, TWO.E_inf_MPa, f, dxi, h1n)
+        h1, h1n, f_old, t_old = h1n.copy(), h1, f, t
+        assert S[0, 2] == pytest.approx(s1, rel=1e-9)
+        assert np.max(np.abs(S[0, [0, 1, 3, 4, 5]])) < 1e-9 * abs(s1)
+
+
+def test_strain_law_is_validated():
+    with pytest.raises(ValueError, match=r"strain_law='hencky' is not one of"):
+        TWO.with_(strain_law="hencky")
