@@ -99,6 +99,7 @@ from ..materials._donnan import osmotic_pressure
 from ._gel_fiber import (GP_CHI, GP_F, GP_G, GP_IDV, GP_ILAM0, GP_ILAM03, GP_K, GP_KTV,
                          GP_LNLAM03, GP_NV, GP_V0, GP_DV, GP_XPLUS, hermite_rows)
 from ._section import write_section
+from ._wall_law import LAW_NH, fibre_measure, free_tau, hoop_gamma_nh, wall_tau
 
 #: local Newton: tolerance on the lateral amplitude s (the last step is applied to the
 #: results to first order, so their error is ~S_TOL^2), iteration cap, step cap
@@ -149,7 +150,7 @@ def _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp):
 
 @njit(cache=True, inline="always")
 def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI, PIv,
-                   use_table, xH, nu):
+                   use_table, xH, nu, law, nhc):
     """Lateral solve of one gel fibre: returns (ok, s, gamma, Pi_lam, condensed tangent,
     ds/dlam, tangent at fixed s, W'_lam, dgamma/dlam at fixed s). W'_lam is the gel's own
     axial stress; the rest of Pi_lam, Pi_lam - W'_lam, is the wall's Poisson force (its
@@ -160,6 +161,9 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     stress: Q = Et k11 gamma + C0. ``s0`` the start value of s. Newton stops when the
     step ds is below S_TOL (1 + |s|); that last step is applied to s, gamma and Pi_lam to
     first order (Pi_lam + Pi_ls ds), which leaves errors O(ds^2).
+
+    ``law`` LAW_NH (``_wall_law``): the neo-Hookean wall's tau(lam) and hoop measure,
+    ``nhc`` its row constants (a_d, r_d cubic, r_v cubic) = pt_cc[p, 13:20].
     """
     G = gp[GP_G]
     il0 = gp[GP_ILAM0]
@@ -168,13 +172,14 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     dv = gp[GP_DV]
     idv = gp[GP_IDV]
     vmin = -gp[GP_LNLAM03] + A_MIN_EXCESS       # J > 1
-    rad = 1.0 - nu * (lam * lam - 1.0)
-    if not (rad > 0.05) or not (lam > 0.05):
+    okt, tau, taup, taupp = wall_tau(lam, nu, law)
+    if not okt:
         return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    tau = math.sqrt(rad)
     itau = 1.0 / tau
-    taup = -nu * lam * itau
-    taupp = -nu * itau - nu * nu * lam * lam * itau * itau * itau
+    nh = law == LAW_NH
+    gl = 0.0
+    gsl = 0.0
+    gll = 0.0
     lnl = math.log(lam)
     kE = Et * k11
     s = s0
@@ -209,10 +214,15 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         Wa = G * il0 - G * il03 / a - lam * P
         Waa = G * il03 / (a * a) - lam * Pv / a
         sig = s * itau
-        f, f1, f2 = hoop_phi(sig, c1, c2, c3)
-        gam = tau * tau * f
-        gs = tau * f1
-        gss = f2
+        if nh:
+            gam, gs, gss, gl, gsl, gll = hoop_gamma_nh(s, tau, taup, taupp, nhc[0], nhc[1],
+                                                      nhc[2], nhc[3], nhc[4], nhc[5],
+                                                      nhc[6], S_LO, S_HI)
+        else:
+            f, f1, f2 = hoop_phi(sig, c1, c2, c3)
+            gam = tau * tau * f
+            gs = tau * f1
+            gss = f2
         Q = kE * gam + C0
         As = 2.0 * ts
         R = Wa * As + Q * gs
@@ -236,11 +246,12 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     ts = tau + s
     At = 2.0 * ts
     As = 2.0 * ts
-    gs = tau * f1
-    gl = taup * (2.0 * tau * f - s * f1)
-    gsl = taup * (f1 - sig * f2)
-    gll = taup * taup * (2.0 * f - 2.0 * sig * f1 + sig * sig * f2) + taupp * (
-        2.0 * tau * f - s * f1)
+    if not nh:
+        gs = tau * f1
+        gl = taup * (2.0 * tau * f - s * f1)
+        gsl = taup * (f1 - sig * f2)
+        gll = taup * taup * (2.0 * f - 2.0 * sig * f1 + sig * sig * f2) + taupp * (
+            2.0 * tau * f - s * f1)
     Wl = G * lam * il0 - G * il03 / lam - a * P
     Wal = -P - Pv
     Wll = G * il0 + G * il03 / (lam * lam) - a * Pv / lam
@@ -250,14 +261,6 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
            Wa * (2.0 * taup * taup + At * taupp) + Wll + kE * gl * gl + Q * gll)
     return (True, s + ds_last, gam + gs * ds_last, Pl + Psl * ds_last,
             Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last, gl)
-
-
-@njit(cache=True, inline="always")
-def _free_tau(lam, nu):
-    """The wall's free Poisson contraction at axial stretch lam, 1/2 (tau^2 - 1) =
-    -nu E_zz, clamped to 0.1 where it would vanish (lever arms and Poisson offsets)."""
-    t = 1.0 - nu * (lam * lam - 1.0)
-    return math.sqrt(t) if t > 0.01 else 0.1
 
 
 @njit(cache=True, inline="always")
@@ -279,7 +282,7 @@ def lateral_stretch(p0, p1, pt_wg, pt_cc, q, eps, nu):
             awy += pt_cc[p, 6]
             sy += pt_cc[p, 7] * sp
     if awx > 0.0 or awy > 0.0:
-        tau0 = _free_tau(1.0 + eps, nu)
+        tau0 = free_tau(1.0 + eps, nu, int(pt_cc[p0, 12]))
         mux = tau0 + sx / awx if awx > 0.0 else tau0
         muy = tau0 + sy / awy if awy > 0.0 else tau0
         if not (0.2 < mux < 5.0):
@@ -325,6 +328,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         # deformed lever arms (module doc, "Lever arms"): the section's mean lateral
         # stretch from the last evaluated lateral state of its gel points
         mux, muy = lateral_stretch(pt_off[g], pt_off[g + 1], pt_wg, pt_cc, q_new, eps, nu)
+        law = int(pt_cc[pt_off[g], 12]) if pt_off[g + 1] > pt_off[g] else 0
         grp_end = -1            # one past the current core's gel points
         grp_W = 0.0
         grp_Sx = 0.0
@@ -349,10 +353,16 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
             lam = 1.0 + e
             ws = pt_ws[p]
             if ws != 0.0:
-                # St Venant-Kirchhoff fibre: S = E(t) * E_zz, P = lam S (FEM's 1D law)
-                Egl = e + 0.5 * e * e
+                # uniaxial wall fibre: S = E(t) * f(lam), P = lam S (the FEM's law in
+                # uniaxial stress, ``_wall_law``; SVK: f = E_zz)
                 eo = e_old[p]
-                dE = Egl - (eo + 0.5 * eo * eo)
+                if law == LAW_NH:
+                    Egl, fl = fibre_measure(lam, nu, law)
+                    dE = Egl - fibre_measure(1.0 + eo, nu, law)[0]
+                else:
+                    Egl = e + 0.5 * e * e
+                    fl = lam
+                    dE = Egl - (eo + 0.5 * eo * eo)
                 Sm = E_inf * Egl
                 for b in range(nb):
                     hb = decay[z, b] * h_old[p, b] + gE[z, b] * dE
@@ -360,7 +370,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     Sm += hb
                 e_new[p] = e
                 s = ws * lam * Sm
-                k = ws * (lam * lam * Et[z] + Sm)
+                k = ws * (lam * fl * Et[z] + Sm)
             wg = pt_wg[p]
             if wg != 0.0:
                 if p >= grp_end:
@@ -400,7 +410,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     ok, sl, gam, grp_sg, grp_Pcond, slope, grp_Pfix, Wl, grp_gl = gel_cell_point(
                         lam_bar, s0, k11, pt_cc[p, 1], pt_cc[p, 2], pt_cc[p, 3], Et[z], C0,
                         gp, i0, gw[c, 0], gw[c, 1], gw[c, 2], gw[c, 3], PI, PIv, use_table,
-                        gxH[c], nu)
+                        gxH[c], nu, law, pt_cc[p, 13:20])
                     if not ok:
                         nbad += 1
                         sl = q_old[p, 1]
@@ -416,7 +426,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     # the wall's Poisson force acts at its in-plane stress centroid, off
                     # the core's centre in an eccentric or unequal row (module doc,
                     # "Poisson force"); residual only, like the lever arms
-                    tb = _free_tau(lam_bar, nu)
+                    tb = free_tau(lam_bar, nu, law)
                     sgm = sl / tb
                     FpW = grp_W * (grp_sg - Wl) * tb * sgm
                     Mx += FpW * (pt_cc[p, 10] + pt_cc[p, 11] * sgm)

@@ -93,6 +93,7 @@ import numpy as np
 
 from ..materials import _smp_kernels as _smpk
 from ._cell_law import lateral_stretch
+from ._wall_law import LAWS, fibre_many, tau_many
 from .gel_tables import confined_stress
 
 BETA_TOP = 6.0
@@ -155,6 +156,7 @@ class EndZones:
         self.hb = np.zeros((Lh, nb))  # and of the base offsets
         p = model.smp
         self._smp = p
+        self._law = LAWS[p.strain_law]
         self.Nstar = None
         self.Nbase = None
 
@@ -181,10 +183,12 @@ class EndZones:
         cq = m._cq[0]
         E = self._smp.E_inf_MPa
         w = self.cols[k]["wall"]
-        lam_w = 1.0 + m._e[0, w]
-        S = E * (lam_w - 1 + 0.5 * (lam_w - 1) ** 2) + m._h[0, w].sum(axis=-1)
+        lam_w = np.ascontiguousarray(1.0 + m._e[0, w])
+        f, f1 = np.empty_like(lam_w), np.empty_like(lam_w)
+        fibre_many(lam_w, self._smp.nu, self._law, f, f1)     # SVK: E_zz, lam
+        S = E * f + m._h[0, w].sum(axis=-1)
         z = s.cell_zone[s.pt_cell[w]]
-        kw = (np.abs(s.pt_ws[w]) * (lam_w ** 2 * Eeff[z] + S)).sum() / np.abs(s.pt_ws[w]).sum()
+        kw = (np.abs(s.pt_ws[w]) * (lam_w * f1 * Eeff[z] + S)).sum() / np.abs(s.pt_ws[w]).sum()
         gp = m.gp
         lam03 = gp[0] ** 3
         nu = self._smp.nu
@@ -195,8 +199,9 @@ class EndZones:
             wg = s.pt_wg[gi]
             Ng = (wg * cq[gi, 4]).sum()
             EAg = (wg * cq[gi, 5]).sum()
-            lam = cq[gi, 2]
-            tau = np.sqrt(np.maximum(1.0 - nu * (lam ** 2 - 1.0), 1e-6))
+            lam = np.ascontiguousarray(cq[gi, 2])
+            tau = np.empty_like(lam)
+            tau_many(lam, nu, self._law, tau)
             J = lam03 * (tau + cq[gi, 1]) ** 2 * lam
             Geff = gp[1] / np.mean(J) ** (1.0 / 3.0)
             sc_, _, _ = confined_stress(lam, pH[s.pt_cell[gi]], m.scene.gel, m.scene.ref_pH)

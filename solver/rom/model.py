@@ -41,7 +41,7 @@ from ..scenes.scene import Scene
 from . import _planar
 from . import _rod3d
 from .gel_tables import gel_tables, pi_tables
-from .section import build_sections, cell_constants
+from .section import CC_SIZE, build_sections, cell_constants
 
 #: section laws (``section_law``): see the class docstring
 SECTION_LAWS = ("compliant", "confined")
@@ -159,9 +159,10 @@ class RomModel:
         # materials
         self.gp, self.P, self.Pu, self.lnJ = gel_tables(scene.gel, float(scene.ref_pH))
         self.smp = get_smp_preset(scene.smp)
-        if self.smp.strain_law != "svk":
-            raise ValueError(f"scene.smp.strain_law={self.smp.strain_law!r}: the ROM implements "
-                             "'svk' only (the full model, model='fem', has both)")
+        if self.smp.strain_law != "svk" and section_law != "compliant":
+            raise ValueError(f"scene.smp.strain_law={self.smp.strain_law!r} needs "
+                             f"section_law='compliant' (got {section_law!r}: the confined law's "
+                             "wall is linear in the engineering strain)")
         self.sp = np.array([self.smp.E_inf_MPa, self.smp.Tg_K, self.smp.C1, self.smp.C2_K,
                             self.smp.nu])
         self.pE = np.array(self.smp.prony_E_MPa)
@@ -190,10 +191,10 @@ class RomModel:
         if self.section_law == "compliant":
             self.opts[_planar.OP_LAW] = 1.0
             self.PI, self.PIv = pi_tables(scene.gel, float(scene.ref_pH))
-            self.pt_cc = cell_constants(scene, s, self.smp.nu)
+            self.pt_cc = cell_constants(scene, s, self.smp.nu, self.smp.strain_law)
         else:
             self.PI, self.PIv = self.P, self.Pu
-            self.pt_cc = np.zeros((s.n_pts, 12))
+            self.pt_cc = np.zeros((s.n_pts, CC_SIZE))
         self.opts[_planar.OP_FREF] = E0 * s.area_mm2
         self.opts[_planar.OP_LREF] = s.width_mm
         self.opts[_planar.OP_KPEN] = kpen

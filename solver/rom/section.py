@@ -344,11 +344,17 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
 
 
 # ------------------------------------------------------- compliant-law constants
-def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
-    """(n_pts, 12) hoop constants (k11, c1, c2, c3), lever-arm weights (alpha_x, beta_x,
-    alpha_y, beta_y, in the kernel's own x / y order, see ``_cell_law``, "Lever arms")
-    and Poisson-force offsets (dx1, dx2, dy1, dy2, same order; ``_cell_law``, "Poisson
-    force") of every gel fibre point (0 on wall points) for the compliant section law.
+#: columns of the compliant law's per-point cell constants (``cell_constants``)
+CC_SIZE = 20
+
+
+def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk") -> np.ndarray:
+    """(n_pts, CC_SIZE) hoop constants (k11, c1, c2, c3), lever-arm weights (alpha_x,
+    beta_x, alpha_y, beta_y, in the kernel's own x / y order, see ``_cell_law``, "Lever
+    arms") and Poisson-force offsets (dx1, dx2, dy1, dy2, same order; ``_cell_law``,
+    "Poisson force") of every gel fibre point (0 on wall points) for the compliant
+    section law; column 12 the wall's strain law on every point (``_wall_law.LAWS``),
+    13-19 the neo-Hookean hoop constants (a_d, r_d and r_v cubics; 0 for SVK).
 
     The section's lateral stretch is the area-weighted least-squares slope of the
     deformed lateral position on the reference one, the measure of the FEM's section
@@ -364,7 +370,9 @@ def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
     its own wall (cached per row geometry).
     """
     from . import wall_modes
-    out = np.zeros((sec.n_pts, 12))
+    from ._wall_law import LAWS
+    out = np.zeros((sec.n_pts, CC_SIZE))
+    out[:, 12] = LAWS[law]
     swap = sec.planar and sec.plane == "yz"     # the planar kernel's x is then y
 
     epu = sec.elements_per_unit
@@ -382,7 +390,7 @@ def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
                 oy = cell.offset_bottom_mm[1] + zeta * (cell.offset_top_mm[1] -
                                                         cell.offset_bottom_mm[1])
                 row.append((d, ox, oy))
-            cc = wall_modes.row_constants_nonlinear(row, scene.D_mm, scene.outer, nu)
+            cc = wall_modes.row_constants_nonlinear(row, scene.D_mm, scene.outer, nu, law)
             pts = range(int(sec.pt_off[g]), int(sec.pt_off[g + 1]))
             wcol = np.zeros(scene.Lh)
             for p in pts:
@@ -405,5 +413,6 @@ def cell_constants(scene, sec: SectionData, nu: float) -> np.ndarray:
                     out[p, 4:8] = (ay, by, ax, bx) if swap else (ax, bx, ay, by)
                     dx1, dx2, dy1, dy2 = cc[i, 11:15]
                     out[p, 8:12] = (dy1, dy2, dx1, dx2) if swap else (dx1, dx2, dy1, dy2)
+                    out[p, 13:20] = cc[i, 15:22]
     out.setflags(write=False)
     return out

@@ -388,6 +388,54 @@ def _svk_plane(U, Q, dN, w, Dm, want_K):
     return W, fe, Ke
 
 
+def _nh_plane(U, Q, dN, w, nu, want_K, parts=False):
+    """Plane-strain compressible neo-Hookean (E = 1) of the in-plane field F' (``_wall_law``:
+    W_dev = mu/2 (tr C' - 2 - 2 ln j'), W_vol = l/2 (ln j')^2): element energies, forces,
+    tangents like ``_svk_plane``; ``parts``: also the element (W_dev, W_vol) and per Gauss
+    point ln j' (the wall's axial stress from its in-plane field is l ln j' / lam^2)."""
+    lm = nu / ((1 + nu) * (1 - 2 * nu))
+    mu = 0.5 / (1 + nu)
+    F = np.einsum("mnk,mgan->mgka", U[Q], dN) + np.eye(2)
+    C = np.einsum("mgki,mgkj->mgij", F, F)
+    j = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
+    if np.any(j <= 0.0):
+        W = np.full(Q.shape[0], np.inf)
+        return (W, None, None) + ((None,) if parts else ())
+    lnj = np.log(j)
+    detC = j * j
+    Ci = np.empty(C.shape)
+    Ci[..., 0, 0] = C[..., 1, 1] / detC
+    Ci[..., 1, 1] = C[..., 0, 0] / detC
+    Ci[..., 0, 1] = Ci[..., 1, 0] = -C[..., 0, 1] / detC
+    Wd = 0.5 * mu * (C[..., 0, 0] + C[..., 1, 1] - 2.0 - 2.0 * lnj)
+    Wv = 0.5 * lm * lnj * lnj
+    W = np.einsum("mg,mg->m", Wd + Wv, w)
+    S = mu * (np.eye(2) - Ci) + (lm * lnj)[..., None, None] * Ci
+    Sv = np.stack([S[..., 0, 0], S[..., 1, 1], S[..., 0, 1]], -1)
+    B = np.zeros(dN.shape[:2] + (3, 4, 2))
+    for k in range(2):
+        B[..., 0, :, k] = F[..., k, 0, None] * dN[..., 0, :]
+        B[..., 1, :, k] = F[..., k, 1, None] * dN[..., 1, :]
+        B[..., 2, :, k] = F[..., k, 0, None] * dN[..., 1, :] + F[..., k, 1, None] * dN[..., 0, :]
+    B = B.reshape(dN.shape[:2] + (3, 8))
+    fe = np.einsum("mgin,mgi,mg->mn", B, Sv, w)
+    extra = ((np.einsum("mg,mg->m", Wd, w), np.einsum("mg,mg->m", Wv, w), lnj),) if parts else ()
+    if not want_K:
+        return (W, fe, None) + extra
+    V = ((0, 0), (1, 1), (0, 1))
+    Dm = np.empty(F.shape[:2] + (3, 3))
+    a = mu - lm * lnj
+    for I, (i, jj) in enumerate(V):
+        for J, (k, m) in enumerate(V):
+            Dm[..., I, J] = lm * Ci[..., i, jj] * Ci[..., k, m] + a * (
+                Ci[..., i, k] * Ci[..., jj, m] + Ci[..., i, m] * Ci[..., jj, k])
+    Ke = np.einsum("mgia,mgij,mgjb,mg->mab", B, Dm, B, w)
+    G = np.einsum("mgan,mgab,mgbp,mg->mnp", dN, S, dN, w)
+    Ke[:, 0::2, 0::2] += G
+    Ke[:, 1::2, 1::2] += G
+    return (W, fe, Ke) + extra
+
+
 def _area_ops(X, loop, n):
     """Signed area of a hole loop as 1/2 x^T HA x (HA constant, sparse) and its sign."""
     m = len(loop)
@@ -411,14 +459,18 @@ def _polygon_centroid(P):
     return np.array([((x + xn) * c).sum() / a, ((y + yn) * c).sum() / a])
 
 
-def _poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm):
+def _poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm, law="svk", nu=None):
     """Per cell (Lh, 2): centroid of the in-plane stress sum S_xx + S_yy over the cell's
     wall (reference-area weighted, deformed positions) minus the deformed hole centroid.
     The wall's Poisson axial stress is nu (S_xx + S_yy): this is where its force acts
-    relative to the gel core (0 for a centred hole by symmetry)."""
+    relative to the gel core (0 for a centred hole by symmetry). Neo-Hookean wall: the
+    in-plane field's axial stress is l ln j' / lam^2, so the weight is ln j'."""
     n = X.shape[0]
-    Sv = _svk_stress(U.reshape(n, 2), Q, dN, Dm)[2]
-    ss = ((Sv[..., 0] + Sv[..., 1]) * w).sum(1)
+    if law == "svk":
+        Sv = _svk_stress(U.reshape(n, 2), Q, dN, Dm)[2]
+        ss = ((Sv[..., 0] + Sv[..., 1]) * w).sum(1)
+    else:
+        ss = (_nh_plane(U.reshape(n, 2), Q, dN, w, nu, False, parts=True)[3][2] * w).sum(1)
     x = X + U.reshape(n, 2)
     xc = x[Q].mean(1)
     out = np.zeros((len(loops), 2))
@@ -429,13 +481,20 @@ def _poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm):
 
 
 def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL,
-                     moments=None, poisson=None):
+                     moments=None, poisson=None, law="svk", parts=None):
     """Plane-strain SVK (E = 1) wall energy of each cell per unit hole area when every
     hole of the row has the area A_h (1 + s)^2, for s in ``s_values`` (continuation
     in the given order from s = 0). Returns (len(s_values), Lh); NaN rows from the first
     strain at which Newton lost the path (buckling of a thin wall). ``moments``: a list
     that receives ``_moments`` (first three terms) of the field at every s; ``poisson``
-    one that receives ``_poisson_offsets`` (Lh, 2) at every s."""
+    one that receives ``_poisson_offsets`` (Lh, 2) at every s. ``law`` "neo_hookean":
+    the plane-strain NH energy of the in-plane field (``_nh_plane``) instead; ``parts``
+    a list that receives its per-cell (W_dev, W_vol) per unit hole area at every s."""
+    def plane(U, want_K, parts=False):
+        if law == "svk":
+            return _svk_plane(U, Q, dN, w, Dm, want_K)
+        return _nh_plane(U, Q, dN, w, nu, want_K, parts)
+
     X, Q, qcell, loops = _row_mesh(cells, D, outer, N, n_r)
     Q = _orient(X, Q)
     dN, w = _q4_grads(X, Q)
@@ -456,7 +515,10 @@ def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL,
     for k, s_t in enumerate(s_values):
         At = A0 * (1.0 + s_t) ** 2
         for it in range(60):
-            W, fe, Ke = _svk_plane(U.reshape(n, 2), Q, dN, w, Dm, True)
+            W, fe, Ke = plane(U.reshape(n, 2), True)[:3]
+            if fe is None:                # NH: an inverted iterate; stop like a lost path
+                out[k:] = np.nan
+                break
             f = np.bincount(dof.ravel(), weights=fe.ravel(), minlength=2 * n)
             K = sp.csr_matrix((Ke.ravel(), (rows, cols)), shape=(2 * n, 2 * n))
             x = x0 + U
@@ -481,16 +543,23 @@ def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL,
         else:
             out[k:] = np.nan          # lost the path (e.g. a thin wall buckling): stop here
             break
-        W, _, _ = _svk_plane(U.reshape(n, 2), Q, dN, w, Dm, False)
+        if fe is None:
+            break
+        want_parts = parts is not None and law != "svk"
+        ev = plane(U.reshape(n, 2), False, want_parts)
+        W = ev[0]
         out[k] = [W[qcell == i].sum() / A0[i] for i in range(nh)]
+        if want_parts:
+            parts.append([(ev[3][0][qcell == i].sum() / A0[i], ev[3][1][qcell == i].sum() / A0[i])
+                          for i in range(nh)])
         if moments is not None:
             moments.append(_moments(X, Q, qcell, U.reshape(n, 2), D, outer, nh)[:3])
         if poisson is not None:
-            poisson.append(_poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm))
+            poisson.append(_poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm, law, nu))
     return out
 
 
-def solve_row_nonlinear(cells, D, outer, nu):
+def solve_row_nonlinear(cells, D, outer, nu, law="svk"):
     """Hoop constants (A_h, k11, c1, c2, c3) per cell of one row section, the linear
     solve's lateral-stretch data (rho_x, rho_y, rw_x, rw_y, Iw_x, Iw_y; ``solve_row``),
     then the Poisson-force offsets (dx1, dx2, dy1, dy2): delta = d1 sigma + d2 sigma^2
@@ -507,15 +576,22 @@ def solve_row_nonlinear(cells, D, outer, nu):
     normalised by the same mesh's own small-strain energy (sigma = +-1e-3) so that its
     discretisation stiffness cancels (r changes < 0.5 % from 96 x 6 to 256 x 16
     divisions); (c1, c2, c3) the least-squares cubic (residual ~3e-3).
+
+    ``law`` "neo_hookean" (``_wall_law``): the row solved with the NH in-plane energy,
+    which splits into tau^2 W_dev + W_vol; columns 15-21 hold a_d (the deviatoric share
+    of the small-strain energy) and the cubics of the two parts' stiffening ratios
+    r_d, r_v, each normalised by its own small-strain energy (columns 2-4 the total's).
     """
     lin = solve_row(cells, D, outer, nu)
     s0 = 1e-3
-    Wn = nonlinear_energy(cells, D, outer, nu, (-s0,) + S_FIT_NEG)
+    pn, pp = [], []
+    Wn = nonlinear_energy(cells, D, outer, nu, (-s0,) + S_FIT_NEG, law=law, parts=pn)
     mom, poi = [], []
-    Wp = nonlinear_energy(cells, D, outer, nu, (s0,) + S_FIT_POS, moments=mom, poisson=poi)
+    Wp = nonlinear_energy(cells, D, outer, nu, (s0,) + S_FIT_POS, moments=mom, poisson=poi,
+                          law=law, parts=pp)
     s_all = np.array(S_FIT_NEG + S_FIT_POS)
     Wall = np.concatenate([Wn[1:], Wp[1:]])
-    out = np.zeros((len(cells), 15))
+    out = np.zeros((len(cells), 22))
     # Poisson-force offsets: delta(sigma) = d1 sigma + d2 sigma^2 per axis (least squares
     # through 0 over the positive strains; ``poi`` holds the converged ones only, so a
     # thin wall that lost the path keeps the strains before it)
@@ -534,6 +610,20 @@ def solve_row_nonlinear(cells, D, outer, nu):
         c, *_ = np.linalg.lstsq(V[ok], r[ok], rcond=None)
         out[i, :5] = (lin[i, 0], lin[i, 2], c[0], c[1], c[2])
         out[i, 5:11] = lin[i, 5:]
+        if law != "svk":
+            Pn, Pp = np.array(pn)[:, i], np.array(pp)[:, i]       # (len, 2): W_dev, W_vol
+            Pall = np.full((s_all.size, 2), np.nan)
+            m = min(len(Pn) - 1, len(S_FIT_NEG))
+            Pall[:m] = Pn[1:1 + m]
+            m2 = min(len(Pp) - 1, len(S_FIT_POS))
+            Pall[len(S_FIT_NEG):len(S_FIT_NEG) + m2] = Pp[1:1 + m2]
+            c0p = 0.5 * (Pn[0] + Pp[0]) / s0 ** 2                  # per part
+            out[i, 15] = c0p[0] / c0p.sum()
+            for t in range(2):
+                rt = Pall[:, t] / (c0p[t] * s_all ** 2) - 1.0
+                okt = np.isfinite(rt)
+                ct, *_ = np.linalg.lstsq(V[okt], rt[okt], rcond=None)
+                out[i, 16 + 3 * t:19 + 3 * t] = ct
     # lever-arm terms: the linear per-hole coefficients scaled by the nonlinear secant
     # of the collective field at S_STAR (measured on the 16 / 17 mm pair at s = 0.3:
     # column widths 1.0985 / 1.1223 nonlinear, FEM 1.103 / 1.126; the linear mode
@@ -549,12 +639,12 @@ def solve_row_nonlinear(cells, D, outer, nu):
 
 
 @functools.lru_cache(maxsize=1024)
-def _row_nl_cached(key, D, outer, nu):
-    return solve_row_nonlinear(key, D, outer, nu)
+def _row_nl_cached(key, D, outer, nu, law):
+    return solve_row_nonlinear(key, D, outer, nu, law)
 
 
-def row_constants_nonlinear(cells, D, outer, nu):
-    """``solve_row_nonlinear`` cached on the geometry (rounded to 1e-9 mm)."""
+def row_constants_nonlinear(cells, D, outer, nu, law="svk"):
+    """``solve_row_nonlinear`` cached on the geometry (rounded to 1e-9 mm) and law."""
     key = tuple((round(float(d), 9), round(float(ox), 9), round(float(oy), 9))
                 for d, ox, oy in cells)
-    return _row_nl_cached(key, float(D), str(outer), float(nu))
+    return _row_nl_cached(key, float(D), str(outer), float(nu), str(law))

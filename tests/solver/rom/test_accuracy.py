@@ -266,7 +266,8 @@ def test_lever_arms_follow_the_frame_lateral_stretch():
 # --------------------------------------------- consistency of the compliant law itself
 
 
-def test_cell_point_tangent_is_derivative_and_table_matches_exact():
+@pytest.mark.parametrize("law", ["svk", "neo_hookean"])
+def test_cell_point_tangent_is_derivative_and_table_matches_exact(law):
     from solver.materials.gel_params import MOLAR_TO_X
     from solver.rom._cell_law import gel_cell_point
     from solver.rom._gel_fiber import ph_weights
@@ -274,7 +275,9 @@ def test_cell_point_tangent_is_derivative_and_table_matches_exact():
     from solver.rom.wall_modes import row_constants_nonlinear
     gp = gel_tables(GEL, 2.0)[0]
     PI, PIv = pi_tables(GEL, 2.0)
-    c = row_constants_nonlinear([(16.0, 0.0, 0.0)], 20.0, "square", 0.35)[0]
+    from solver.rom._wall_law import LAWS
+    c = row_constants_nonlinear([(16.0, 0.0, 0.0)], 20.0, "square", 0.35, law)[0]
+    nhc = np.ascontiguousarray(c[15:22])
     for pH, lam, Et, C0 in ((8.0, 1.11, 10.0, 0.0), (5.3, 1.04, 400.0, 1.5), (3.0, 0.99, 1500.0, -2.0)):
         w = np.zeros(4)
         i0 = ph_weights(pH, gp[8], gp[9], PI.shape[0], w)
@@ -282,7 +285,7 @@ def test_cell_point_tangent_is_derivative_and_table_matches_exact():
 
         def f(l, table=True):
             return gel_cell_point(l, 0.1, c[1], c[2], c[3], c[4], Et, C0, gp, i0, w[0], w[1],
-                                  w[2], w[3], PI, PIv, table, xH, 0.35)
+                                  w[2], w[3], PI, PIv, table, xH, 0.35, LAWS[law], nhc)
         ok, s, gam, P, k, _, _, _, _ = f(lam)
         assert ok
         h = 1e-6
