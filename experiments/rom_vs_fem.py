@@ -57,25 +57,32 @@ from solver.scenes import Protocol, Step
 GEL = fig3a_validation(0.10)
 SMP = "liu"
 
-#: the family: name -> builder arguments
+#: the family: name -> builder arguments; ``meshes``: the FEM's mesh pair, coarse to fine
+#: (the finer one is the reference); "3/gr3" is the 3 mm mesh with 3 gel elements
+#: radially (``n_gel_radial``) instead of its default 1 (2 at 1.5 mm)
 CASES = {
     "B1x2": dict(kind="bending", Lh=1, Lv=2, xi_t=1.0),
     "B1x4": dict(kind="bending", Lh=1, Lv=4, xi_t=1.0),
     "B1x8": dict(kind="bending", Lh=1, Lv=8, xi_t=1.0),
-    "B2x2": dict(kind="bending", Lh=2, Lv=2, xi_t=1.0, meshes=(3.5, 3.0)),
-    "B2x4": dict(kind="bending", Lh=2, Lv=4, xi_t=1.0, meshes=(3.0, 2.5)),
-    "B2x8": dict(kind="bending", Lh=2, Lv=8, xi_t=1.0, meshes=(3.5, 3.0)),
-    "B2x4t05": dict(kind="bending", Lh=2, Lv=4, xi_t=0.5, meshes=(3.0, 2.5)),
+    "B2x2": dict(kind="bending", Lh=2, Lv=2, xi_t=1.0, meshes=("3/gr2", "3/gr3")),
+    "B2x4": dict(kind="bending", Lh=2, Lv=4, xi_t=1.0, meshes=(2.5, "2.5/gr2")),
+    "B2x8": dict(kind="bending", Lh=2, Lv=8, xi_t=1.0, meshes=(3.0, "3/gr2")),
+    "B2x4t05": dict(kind="bending", Lh=2, Lv=4, xi_t=0.5, meshes=(2.5, "2.5/gr2")),
     "B3x2t05": dict(kind="bending", Lh=3, Lv=2, xi_t=0.5, meshes=(3.5, 3.0)),
-    "C1x4d1": dict(kind="curling", Lh=1, Lv=4, xi_t=0.0, xi_d=1.0),
+    "C1x4d1": dict(kind="curling", Lh=1, Lv=4, xi_t=0.0, xi_d=1.0, meshes=(1.5, "1.5/gr3")),
     "C2x2d05": dict(kind="curling", Lh=2, Lv=2, xi_t=0.5, xi_d=0.5, meshes=(3.5, 3.0)),
 }
 #: blocks of two or more columns do not converge on fine meshes through pH 7 -> 8 and
-#: the cooling that follows ("invalid points" at the gel's free top next to the shared
-#: wall, which folds over the wall corner: the FEM would need contact there; with the
-#: energy line search and 2^-16 cut-backs: 2 x 2 fails at 2.5 / 2.0 / 1.5 mm, 2 x 8 at
-#: 2.5 mm, 2 x 4 with xi_t 0.5 at 2.0 mm; 2 x 4 with xi_t 1 and 0.5 converge at 2.5 mm),
-#: so they carry their own, coarser mesh pair (the finest that converges); the periodic block section (no free top) converges
+#: the cooling that follows ("invalid points": the shared wall's top elements, squeezed
+#: between the two swelling cores, collapse, J -> 0, the St Venant-Kirchhoff law's
+#: nominal stress peaking at a compressive stretch of 1/sqrt 3; with the energy line
+#: search and 2^-16 cut-backs: 2 x 2 fails at 2.5 / 2.0 / 1.5 mm and at 3 mm with 2 wall
+#: elements radially, 32 around or 6 per layer; 2 x 8 at 2.5 mm; 2 x 4 with xi_t 0.5 at
+#: 2.0 mm), while refining the gel radially converges and moves the face angle by more
+#: than the uniform meshes' change (2 x 2: 0.7130 / 0.6950 / 0.6909 deg after Table 1,
+#: 0.3092 / 0.2922 / 0.2875 unloaded with 1 / 2 / 3 gel elements at 3 mm), so the
+#: references refine the gel (``experiments/smp_law_study.py``; the neo-Hookean SMP law
+#: converges on uniform meshes); the periodic block section (no free top) converges
 #: on fine meshes and measures that pair's bias (``periodic_block_fem``). The stiffness
 #: runs (pH 2, no swelling) use STIFF_MESHES.
 QUICK_CASES = ("B1x2", "B2x2", "B2x4", "C1x4d1")
@@ -519,10 +526,24 @@ def load_cache(path):
     return {}
 
 
+def mesh_spec(m):
+    """(mesh size mm, division counts) of a mesh entry of ``CASES`` (a size or "h/grK")."""
+    if isinstance(m, str) and "/gr" in m:
+        h, k = m.split("/gr")
+        return float(h), {"n_gel_radial": int(k)}
+    return float(m), {}
+
+
+def fem_key(case, m):
+    h, counts = mesh_spec(m)
+    return f"{case}@{h:g}" + "".join(f",{k}={v}" for k, v in counts.items())
+
+
 def case_meshes(case, meshes, quick=False):
-    """Mesh pair of a case: its own (see CASES) unless quick or given on the command line."""
+    """Mesh pair of a case, coarse to fine: its own (see CASES) unless quick or given on
+    the command line."""
     if quick or meshes is not None:
-        return tuple(meshes or QUICK_MESHES)
+        return tuple(sorted(meshes or QUICK_MESHES, reverse=True))
     return tuple(CASES[case].get("meshes", MESHES))
 
 
@@ -530,15 +551,17 @@ def run_fem_cases(args, cache, cases, meshes):
     path = fem_cache_path(args)
     for case in cases:
         sc = make_scene(case)
-        for h in case_meshes(case, meshes, args.quick):
-            key = f"{case}@{h:g}"
+        for m in case_meshes(case, meshes, args.quick):
+            key = fem_key(case, m)
+            h, counts = mesh_spec(m)
             if key in cache and (cache[key].get("converged") or not args.retry_failed):
                 if not cache[key].get("converged"):
                     print(f"FEM {key}: cached failure ({cache[key].get('message')}); "
                           "--retry-failed to run it again", flush=True)
                 continue
             print(f"FEM {key} ...", flush=True)
-            r = fem_run(sc, scenes.lock_and_unload(), h, args.fem_time_split, record=sys.stdout)
+            r = fem_run(sc, scenes.lock_and_unload(), h, args.fem_time_split, record=sys.stdout,
+                        counts=counts)
             r["case"] = case
             cache[key] = r
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -598,8 +621,8 @@ def fem_pair(cache, case, meshes, quick):
     coarser run converged, its values and the relative changes (angle; tip over the tip
     displacement): the reference's own discretisation-error estimate."""
     ms = case_meshes(case, meshes, quick)
-    fine, coarse = min(ms), max(ms)
-    fem, crs = cache.get(f"{case}@{fine:g}"), cache.get(f"{case}@{coarse:g}")
+    fine, coarse = ms[-1], ms[0]
+    fem, crs = cache.get(fem_key(case, fine)), cache.get(fem_key(case, coarse))
     if not (fem and fem.get("converged")):
         return None
     sc = make_scene(case)
@@ -610,7 +633,8 @@ def fem_pair(cache, case, meshes, quick):
         d = {"angle_deg": a, "tip_mm": t.tolist()}
         if crs and crs.get("converged"):
             a2, t2 = _pick(crs, which)
-            d.update(coarse_mesh_mm=coarse, coarse_angle_deg=a2, coarse_tip_mm=t2.tolist(),
+            d.update(coarse_mesh=str(coarse), coarse_mesh_mm=mesh_spec(coarse)[0],
+                     coarse_angle_deg=a2, coarse_tip_mm=t2.tolist(),
                      angle_change_rel=abs(a - a2) / abs(a) if abs(a) > 1e-6 else None,
                      tip_change_rel=float(np.linalg.norm(t - t2) / np.linalg.norm(t - X)))
         entries[which] = d
@@ -624,7 +648,8 @@ def build_tables(cache, cases, meshes, quick=False, laws=("confined", "compliant
         if pair is None:
             continue
         sc, fine, fem, entries = pair
-        entry = {"spec": CASES[case], "fem_mesh_mm": fine, "fem": entries, "rom": {}}
+        entry = {"spec": CASES[case], "fem_mesh_mm": mesh_spec(fine)[0], "fem_mesh": str(fine),
+                 "fem": entries, "rom": {}}
         for law in laws:
             r = rom_run(sc, scenes.lock_and_unload(), law)
             entry["rom"][law] = {w: errors(sc, r, fem, w) for w in PROTO_NAMES}
@@ -721,8 +746,8 @@ def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_bl
         if pair is None:
             continue
         _, fine, fem, entries = pair
-        e = {"spec": CASES[case], "mesh_size_mm": fine,
-             "coarse_mesh_size_mm": max(case_meshes(case, meshes, quick)),
+        e = {"spec": CASES[case], "mesh_size_mm": mesh_spec(fine)[0], "mesh": str(fine),
+             "coarse_mesh": str(case_meshes(case, meshes, quick)[0]),
              "n_dofs": fem["n_dofs"], "time_split": fem["time_split"],
              "wall_time_s": fem["wall_time_s"]}
         e.update(entries)

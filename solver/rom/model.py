@@ -103,10 +103,11 @@ class RomModel:
         exact_gel: evaluate the Donnan law at every gel fibre instead of the table.
         section_law: 'confined' (default here, for the existing closed-form tests and
             the env presets tuned with it): gel held at its reference lateral stretch,
-            wall fibres linear in the engineering strain (``_section``). 'compliant'
-            (the default of ``simulate_rom``): gel cores expand laterally against the
-            nonlinear plane-strain response of their wall, wall fibres follow the FEM's
-            St Venant-Kirchhoff / Prony law on the Green-Lagrange strain
+            wall fibres linear in the engineering strain (``_section``), whatever the
+            SMP's ``strain_law``. 'compliant' (the default of ``simulate_rom``): gel
+            cores expand laterally against the nonlinear plane-strain response of their
+            wall, wall fibres follow the FEM's Prony law in its finite-strain form
+            (``SMPParams.strain_law``, ``_wall_law``) in uniaxial stress
             (``_cell_law``); checked against the FEM in ``experiments/rom_vs_fem.py``.
             About 2x the kernel time of 'confined'; the first model of a geometry also
             solves its wall sections (~1-3 s per distinct row, cached per process).
@@ -159,10 +160,6 @@ class RomModel:
         # materials
         self.gp, self.P, self.Pu, self.lnJ = gel_tables(scene.gel, float(scene.ref_pH))
         self.smp = get_smp_preset(scene.smp)
-        if self.smp.strain_law != "svk" and section_law != "compliant":
-            raise ValueError(f"scene.smp.strain_law={self.smp.strain_law!r} needs "
-                             f"section_law='compliant' (got {section_law!r}: the confined law's "
-                             "wall is linear in the engineering strain)")
         self.sp = np.array([self.smp.E_inf_MPa, self.smp.Tg_K, self.smp.C1, self.smp.C2_K,
                             self.smp.nu])
         self.pE = np.array(self.smp.prony_E_MPa)

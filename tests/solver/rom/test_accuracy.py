@@ -52,22 +52,24 @@ ROM_SUBSTEPS = 24
 #: bar model. Stiffness: theta is the frame's rotation (the FEM's wall-only top plane,
 #: mesh-converged to 0.4 %; its whole face tilts more, the gel plugs shearing under
 #: their share of the tip force, and that moves 4 % from 2 to 1.5 mm: experiments/
-#: rom_vs_fem.py, STIFF). The two-column references are 2.5 mm (2 x 4 blocks) and 3 mm
-#: meshes (finer ones do not converge; experiments/rom_vs_fem.py, CASES), 0.6-1.1 % from
-#: the next coarser mesh (the periodic 2-column cell converges more slowly: 0.3774 /
-#: 0.3827 / 0.3848 deg/layer at 3 / 2 / 1.5 mm, so they may sit ~1-2 % low). Region by
-#: region (experiments/end_zone_regions.py) the bars' offsets are 12-31 % too large at
-#: pH 8 and the tilt formula itself, fed with the FEM's region means, misses by 0.26 deg
-#: on B2x4: the agreement that remains is partly compensation (solver/rom/end_zones.py).
+#: rom_vs_fem.py, STIFF). The two-column references refine the gel radially (3 mm with
+#: 2 / 3 gel elements for 2 x 2, 2.5 / 3 mm with 2 for the others; the curling column 1.5
+#: mm with 3): uniform finer meshes do not converge (the St Venant-Kirchhoff wall
+#: collapses at the shared wall's top), and the gel refinement moved the 2 x 2 block's
+#: face 3-7 % (experiments/rom_vs_fem.py, CASES; with the neo-Hookean SMP law the FEM
+#: converges on uniform meshes, experiments/smp_law_study.py). Region by region
+#: (experiments/end_zone_regions.py) the bars' offsets are 12-31 % too large at pH 8 and
+#: the tilt formula itself, fed with the FEM's region means, misses by 0.26 deg on B2x4:
+#: the agreement that remains is partly compensation (solver/rom/end_zones.py).
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
-    ("B2x2", "table1", "angle"): 0.067,
-    ("B2x2", "unload", "angle"): 0.053,
-    ("B2x2", "unload", "tip"): 0.048,
-    ("B2x4", "unload", "angle"): 0.031,
-    ("B2x4t05", "table1", "angle"): 0.051,
-    ("B2x4t05", "unload", "angle"): 0.034,
-    ("C1x4d1", "table1", "angle"): 0.042,
-    ("C1x4d1", "unload", "angle"): 0.080,
+    ("B2x2", "table1", "angle"): 0.101,
+    ("B2x2", "unload", "angle"): 0.132,
+    ("B2x2", "unload", "tip"): 0.032,
+    ("B2x4", "table1", "angle"): 0.038,
+    ("B2x8", "table1", "angle"): 0.032,
+    ("B2x4t05", "table1", "angle"): 0.064,
+    ("C1x4d1", "table1", "angle"): 0.050,
+    ("C1x4d1", "unload", "angle"): 0.069,
 }
 
 def _ref(key):
