@@ -56,6 +56,8 @@ from solver.scenes import Protocol, Step
 
 GEL = fig3a_validation(0.10)
 SMP = "liu"
+#: the SMP law's finite-strain form of the run (``--smp-law``; ``set_smp_law``)
+SMP_LAW = "svk"
 
 #: the family: name -> builder arguments; ``meshes``: the FEM's mesh pair, coarse to fine
 #: (the finer one is the reference); "3/gr3" is the 3 mm mesh with 3 gel elements
@@ -85,6 +87,10 @@ CASES = {
 #: converges on uniform meshes); the periodic block section (no free top) converges
 #: on fine meshes and measures that pair's bias (``periodic_block_fem``). The stiffness
 #: runs (pH 2, no swelling) use STIFF_MESHES.
+#: mesh pairs with the neo-Hookean SMP law (``--smp-law neo_hookean``): uniform meshes
+#: converge there (2 x 2: 0.8493 / 0.8479 / 0.8510 deg at 3 / 2 / 1.5 mm after Table 1)
+NH_MESHES = {"B2x2": (2.0, 1.5), "B2x4": (2.5, 2.0), "B2x8": (3.0, 2.5),
+             "B2x4t05": (2.5, 2.0), "C1x4d1": (2.0, 1.5)}
 QUICK_CASES = ("B1x2", "B2x2", "B2x4", "C1x4d1")
 #: meshes of the long 2 x 16 block whose interior measures the section law
 #: (``long_block_interior_fem``; the block converges at 3.0 mm and coarser)
@@ -458,8 +464,8 @@ def periodic_column_rom(d_mm=16.0, pH=8.0, T_K=360.0, law="compliant"):
     mu = float("nan")
     if law == "compliant":
         g = np.flatnonzero(m.sec.pt_wg > 0)[0]
-        lam = 1.0 + strain
-        tau = math.sqrt(1.0 - m.smp.nu * (lam * lam - 1.0))
+        from solver.rom._wall_law import LAWS, free_tau
+        tau = free_tau(1.0 + strain, m.smp.nu, LAWS[m.smp.strain_law])
         mu = tau + m._cq[0, g, 1]
     return dict(strain=float(strain), mu_area=float(mu))
 
@@ -517,13 +523,27 @@ def errors(scene, rom, fem, which):
 
 
 def fem_cache_path(args):
-    return Path(args.fem_cache)
+    if args.fem_cache:
+        return Path(args.fem_cache)
+    tail = "" if SMP_LAW == "svk" else f"_{SMP_LAW}"
+    return Path(f"experiments/results/rom_vs_fem_fem_cache{tail}.json")
 
 
 def load_cache(path):
     if path.exists():
         return json.loads(path.read_text())
     return {}
+
+
+def set_smp_law(law):
+    """Run the family with the SMP's finite-strain form ``law`` (``SMPParams.
+    strain_law``): sets the module's SMP (the preset name for its default "svk")."""
+    global SMP, SMP_LAW
+    from solver.materials.smp_params import STRAIN_LAWS, get_smp_preset
+    if law not in STRAIN_LAWS:
+        raise ValueError(f"smp_law={law!r} is not one of {list(STRAIN_LAWS)}")
+    SMP_LAW = law
+    SMP = "liu" if law == "svk" else get_smp_preset("liu").with_(strain_law=law)
 
 
 def mesh_spec(m):
@@ -544,6 +564,8 @@ def case_meshes(case, meshes, quick=False):
     the command line."""
     if quick or meshes is not None:
         return tuple(sorted(meshes or QUICK_MESHES, reverse=True))
+    if SMP_LAW == "neo_hookean" and case in NH_MESHES:
+        return NH_MESHES[case]
     return tuple(CASES[case].get("meshes", MESHES))
 
 
@@ -729,7 +751,7 @@ def long_block_reference(cache):
 
 
 def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_block=None,
-                    long_block=None, quick=False, periodic_d=None):
+                    long_block=None, quick=False, periodic_d=None, neo_hookean=None):
     ref = {"description": "FEM reference for tests/solver/rom/test_accuracy.py: validation "
                           "gel (Nv 0.10) + liu SMP blocks; protocol scenes.lock_and_unload() "
                           "read as linear ramps per step (FEM), each step split into "
@@ -758,6 +780,7 @@ def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_bl
     ref["periodic_column_core_size"] = periodic_d
     ref["long_block"] = long_block
     ref["periodic_block"] = periodic_block
+    ref["neo_hookean"] = neo_hookean
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(ref, indent=1))
@@ -780,10 +803,14 @@ def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--out", default="experiments/results/rom_vs_fem.json")
+    ap.add_argument("--out", default=None,
+                    help="default experiments/results/rom_vs_fem[_<smp law>].json")
     ap.add_argument("--cases", nargs="*", default=None)
     ap.add_argument("--meshes", nargs="*", type=float, default=None)
-    ap.add_argument("--fem-cache", default="experiments/results/rom_vs_fem_fem_cache.json")
+    ap.add_argument("--fem-cache", default=None,
+                    help="default experiments/results/rom_vs_fem_fem_cache[_<smp law>].json")
+    ap.add_argument("--smp-law", default="svk", choices=("svk", "neo_hookean"),
+                    help="the SMP's finite-strain form in both models (SMPParams.strain_law)")
     ap.add_argument("--fem-time-split", type=int, default=4)
     ap.add_argument("--fem-only", action="store_true", help="run/cache the FEM cases only")
     ap.add_argument("--no-stiffness", dest="stiffness", action="store_false")
@@ -797,6 +824,12 @@ def main(argv=None):
     ap.add_argument("--reference", default="tests/data/fem_reference.json")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
+    set_smp_law(args.smp_law)
+    if args.out is None:
+        args.out = ("experiments/results/rom_vs_fem.json" if SMP_LAW == "svk" else
+                    f"experiments/results/rom_vs_fem_{SMP_LAW}.json")
+    if args.write_reference and SMP_LAW != "svk":
+        ap.error("--write-reference writes the test reference of the default law (svk)")
     cases = args.cases or list(QUICK_CASES if args.quick else CASES)
     meshes = tuple(args.meshes) if args.meshes else None
     if args.time_study:
@@ -832,7 +865,7 @@ def main(argv=None):
                                      for law in ("confined", "compliant")}}
     tab["periodic_d"] = {f"{d:g}": {"fem": [cache[f"periodic_d{d:g}@{h:g}"] for h in pmeshes],
                                     "rom": periodic_column_rom(d_mm=d)} for d in PERIODIC_D}
-    tab.update(quick=args.quick, meshes={c: case_meshes(c, meshes, args.quick) for c in cases},
+    tab.update(smp_law=SMP_LAW, quick=args.quick, meshes={c: case_meshes(c, meshes, args.quick) for c in cases},
                fem_time_split=args.fem_time_split,
                rom_substeps=ROM_SUBSTEPS, wall_time_s=time.perf_counter() - t0)
     print_tables(tab)
@@ -864,7 +897,20 @@ def main(argv=None):
                         periodic=[cache[f"periodic@{h:g}"] for h in pmeshes],
                         periodic_d={f"{d:g}": [cache[f"periodic_d{d:g}@{h:g}"] for h in pmeshes]
                                     for d in PERIODIC_D},
-                        long_block=long_block_reference(cache), quick=args.quick)
+                        long_block=long_block_reference(cache), quick=args.quick,
+                        neo_hookean=nh_reference(pmeshes))
+
+
+def nh_reference(pmeshes):
+    """The section-law references of the neo-Hookean SMP law (its FEM cache, from
+    ``--smp-law neo_hookean``): periodic column and long blocks; None if not run."""
+    p = Path("experiments/results/rom_vs_fem_fem_cache_neo_hookean.json")
+    if not p.exists():
+        return None
+    c = json.loads(p.read_text())
+    return {"smp": {"preset": "liu", "strain_law": "neo_hookean"},
+            "periodic_column": [c[f"periodic@{h:g}"] for h in pmeshes if f"periodic@{h:g}" in c],
+            "long_block": long_block_reference(c)}
 
 
 if __name__ == "__main__":

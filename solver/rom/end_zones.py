@@ -62,7 +62,9 @@ curling, the angles) is a check (``experiments/rom_vs_fem.py``). Physically k_s 
 G_eff gives l ~ 9 mm ~ R; the classical parabolic shear-lag profile would give
 k_s = 8 pi G (it assumes l >> R).
 They are not calibrated for other wall/core ratios or gels: there the model is an
-estimate.
+estimate. Nor for the neo-Hookean SMP law (``SMPParams.strain_law``; a warning says so):
+against its FEM no (BETA_TOP, BETA_BASE) puts the three single columns within 3 % (scan
+over 2-8 x 0-0.4: the 1 x 2 column's tip after Table 1 stays >= 4.5 % high).
 
 What the bars miss, measured region by region (``experiments/end_zone_regions.py``: the
 FEM's gel-region and wall-region mean top z per column against the ROM's rod plane;
@@ -88,6 +90,7 @@ boundary layer (``experiments/end_zone_linear3d.py``) gets the wall top's tilt w
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -109,6 +112,10 @@ class EndZones:
         if model.scene.fingers:
             raise ValueError("end zones: gripper fingers are not supported")
         self.m = model
+        if model.smp.strain_law != "svk":
+            warnings.warn(f"end zones: BETA_TOP / BETA_BASE are fitted for the SMP strain law "
+                          f"'svk', not {model.smp.strain_law!r} (solver/rom/end_zones.py)",
+                          stacklevel=2)
         sc, s = model.scene, model.sec
         self.beta_top = float(BETA_TOP if beta_top is None else beta_top)
         self.beta_base = float(BETA_BASE if beta_base is None else beta_base)

@@ -165,10 +165,17 @@ def test_bending_stiffness_ratio_glassy_over_rubbery(st):
                              f"{100 * err:.2f} %")
 
 
-def _column_strain(d_mm, pH, T_K):
+def _nh_smp():
+    """The reference's SMP with its neo-Hookean finite-strain form (REF["neo_hookean"])."""
+    from solver.materials.smp_params import get_smp_preset
+    nh = _ref("neo_hookean")
+    return get_smp_preset(nh["smp"]["preset"]).with_(strain_law=nh["smp"]["strain_law"])
+
+
+def _column_strain(d_mm, pH, T_K, smp=None):
     """The ROM's homogeneous column (compliant law) relaxed at pH and T: axial strain."""
     from solver.rom import RomModel
-    sc = scenes.bending_block(1, 4, 0.0, d0_mm=d_mm, gel=GEL, smp=REF["smp"])
+    sc = scenes.bending_block(1, 4, 0.0, d0_mm=d_mm, gel=GEL, smp=smp or REF["smp"])
     m = RomModel(sc, equilibrium=True, section_law="compliant")
     for p in np.linspace(sc.ref_pH, pH, 7)[1:]:
         assert m.step(float(p), T_K, 3600.0).ok
@@ -176,12 +183,15 @@ def _column_strain(d_mm, pH, T_K):
     return m.tip_position_mm()[0, 0, 2] / sc.length_mm - 1.0
 
 
-def test_long_column_strain_matches_periodic_fem():
+@pytest.mark.parametrize("law", ["svk", "neo_hookean"])
+def test_long_column_strain_matches_periodic_fem(law):
     """Section law alone (no end effects): the ROM's homogeneous column against the FEM's
-    periodic cell (generalized plane strain), relaxed at pH 8 and 360 K."""
-    per = _ref("periodic_column")
+    periodic cell (generalized plane strain), relaxed at pH 8 and 360 K, with either
+    finite-strain form of the SMP law (the two differ by ~20 % here)."""
+    per = _ref("periodic_column") if law == "svk" else _ref("neo_hookean")["periodic_column"]
     fine = min(per, key=lambda r: r["mesh_size_mm"])
-    strain = _column_strain(fine["d_mm"], fine["pH"], fine["T_K"])
+    strain = _column_strain(fine["d_mm"], fine["pH"], fine["T_K"],
+                            None if law == "svk" else _nh_smp())
     spread = max(r["strain"] for r in per) - min(r["strain"] for r in per)
     assert abs(strain - fine["strain"]) < 0.01 * fine["strain"] + spread, (strain, per)
 
@@ -200,11 +210,11 @@ def test_long_column_core_size_sensitivity_matches_periodic_fem():
     assert abs(rom - fem[0]) < ANGLE_TOL * abs(fem[0]) + spread, (rom, fem)
 
 
-def _interior_rotation(reference_lever_arms=False):
+def _interior_rotation(reference_lever_arms=False, smp=None):
     """The ROM's interior rotation (deg/layer) of the 2 x 8 block (16 / 17 mm cores)
     relaxed at pH 8, 360 K (as ``experiments.rom_vs_fem.periodic_block_rom``)."""
     from solver.rom import RomModel
-    sc = scenes.bending_block(2, 8, 1.0, gel=GEL, smp=REF["smp"])
+    sc = scenes.bending_block(2, 8, 1.0, gel=GEL, smp=smp or REF["smp"])
     m = RomModel(sc, equilibrium=True, section_law="compliant")
     if reference_lever_arms:
         m.pt_cc = m.pt_cc.copy()
@@ -215,31 +225,44 @@ def _interior_rotation(reference_lever_arms=False):
     return math.degrees(-m.curvature_per_mm()[0, 0, 8, 1] * sc.h_mm)
 
 
-def test_interior_rotation_matches_long_block_fem():
+@pytest.mark.parametrize("law", ["svk", pytest.param("neo_hookean", marks=pytest.mark.xfail(
+    strict=True, reason="neo-Hookean SMP: ROM 0.4641 deg/layer, 3.2 % below the FEM's 0.4796 "
+    "(3 mm run 0.4711 x the rollers cell's mesh trend 1.018 to 1.5 mm); the svk law's is "
+    "within 0.5 %"))])
+def test_interior_rotation_matches_long_block_fem(law):
     """Section law and lever arms without end effects: the rotation rate of the
     sections in the middle of a long 2 x 16 block (16 / 17 mm cores, pH 8, 360 K) from
     the FEM (finest mesh, corrected to 1.5 mm by the rollers cell's mesh trend) against
-    the ROM's interior rotation."""
-    lb = _ref("long_block")
-    rom = _interior_rotation()
+    the ROM's interior rotation, with either finite-strain form of the SMP law."""
+    lb = _ref("long_block") if law == "svk" else _ref("neo_hookean")["long_block"]
+    rom = _interior_rotation(smp=None if law == "svk" else _nh_smp())
     fem = lb["rot_deg_per_layer_estimate"]
     assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem)
 
 
-@pytest.mark.xfail(strict=True, reason="ROM interior rotation of the curling column 0.476 "
-                   "deg/layer, 4.0 % below the FEM's 0.496 at 1.5 mm (0.472 / 0.489 at 2.5 / 2 mm; "
-                   "extrapolated 0.50-0.505); was 17 % below before the wall's Poisson force "
-                   "moved to its in-plane stress centroid; the ROM's wall is ~10 % stiffer in "
-                   "bending than the FEM's (measured, see the issue note)")
-def test_curling_interior_rotation_matches_long_column_fem():
+@pytest.mark.parametrize("law", [
+    pytest.param("svk", marks=pytest.mark.xfail(strict=True, reason=(
+        "ROM interior rotation of the curling column 0.476 deg/layer, 4.0 % below the "
+        "FEM's 0.496 at 1.5 mm (0.472 / 0.489 at 2.5 / 2 mm; extrapolated 0.50-0.505); was "
+        "17 % below before the wall's Poisson force moved to its in-plane stress centroid; "
+        "the ROM's wall is ~10 % stiffer in bending than the FEM's (measured, see the "
+        "issue note)"))),
+    pytest.param("neo_hookean", marks=pytest.mark.xfail(strict=True, reason=(
+        "neo-Hookean SMP: ROM 0.688 deg/layer, 10.4 % below the FEM's 0.7677 at 1.5 mm "
+        "(0.7399 / 0.7586 at 2.5 / 2 mm); its wall's Poisson-force offset adds 0.070 of it "
+        "(svk: 0.056), from the NH row's offsets, about half of svk's (eccentric ring: "
+        "-0.49 against -1.06 mm per unit hole strain)")))])
+def test_curling_interior_rotation_matches_long_column_fem(law):
     """The same for a long curling column (asymmetric frustum cores, turning toward -y):
     the ROM (4 elements per unit, chords of the middle units) against the FEM's finest
     long-column run."""
-    runs = _ref("long_block")["curl_runs"]
+    lb = _ref("long_block") if law == "svk" else _ref("neo_hookean")["long_block"]
+    runs = lb["curl_runs"]
     assert runs, f"no long curling-column runs in {REF_PATH}: regenerate with {REGEN}"
     from solver.rom import RomModel
     fine = min(runs, key=lambda r: r["mesh_size_mm"])
-    sc = scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL, smp=REF["smp"])
+    sc = scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL,
+                              smp=REF["smp"] if law == "svk" else _nh_smp())
     m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
     # the FEM run's own load history: Table 1's steps 1-6 (1 h each, pH 3 ... 8) as 4
     # sub-ramps each (``experiments.rom_vs_fem.long_curl_interior_fem``'s time_split)
