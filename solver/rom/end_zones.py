@@ -52,7 +52,8 @@ columns (no tilt) and the fitted constants are unchanged.
 BETA_TOP and BETA_BASE are the two constants of this model, fitted to the FEM's single
 columns (bending_block(1, Lv) with Lv = 2, 4, 8: 16 mm cores in 20 mm frames, validation
 gel Nv 0.1, liu SMP; tip z after Table 1 and after unloading, 1.5 mm mesh): with
-(6.0, 0.2) all six are within 1.1 % of the FEM's tip displacement. The gel-top minus
+(6.0, 0.2) all six are within 1.1 % of the FEM's tip displacement
+(``python -m experiments.end_zone_fit``). The gel-top minus
 wall-top split they imply is too large: 1 x 4 column 3.04 / 0.60 mm after Table 1 /
 unloaded against the FEM's 2.58 / 0.22, and no (BETA_TOP, BETA_BASE) fits it (a scan
 over 4-10 x 0-0.4: at BETA_TOP 10 the unloaded split is still 0.47 mm, with the pH 8
@@ -63,8 +64,9 @@ G_eff gives l ~ 9 mm ~ R; the classical parabolic shear-lag profile would give
 k_s = 8 pi G (it assumes l >> R).
 They are not calibrated for other wall/core ratios or gels: there the model is an
 estimate. Nor for the neo-Hookean SMP law (``SMPParams.strain_law``; a warning says so):
-against its FEM no (BETA_TOP, BETA_BASE) puts the three single columns within 3 % (scan
-over 2-8 x 0-0.4: the 1 x 2 column's tip after Table 1 stays >= 4.5 % high).
+against its FEM no (BETA_TOP, BETA_BASE) puts the three single columns within 3 %
+(``python -m experiments.end_zone_fit --smp-law neo_hookean``, 2-10 x 0-0.4: best (4, 0)
+with 8.5 %; for svk the same script gives (6, 0.2) with 1.1 %).
 
 What the bars miss, measured region by region (``experiments/end_zone_regions.py``: the
 FEM's gel-region and wall-region mean top z per column against the ROM's rod plane;

@@ -1,0 +1,107 @@
+"""Fit of the end zones' two constants (BETA_TOP, BETA_BASE) to the FEM's single columns.
+
+Run:  python -m experiments.end_zone_fit [--smp-law svk|neo_hookean] [--out FILE.json]
+
+``solver.rom.end_zones`` has two constants, fitted to the tip z of the single columns
+bending_block(1, Lv), Lv = 2, 4, 8 (16 mm cores, validation gel + liu SMP), after
+Table 1 and after unloading, against the FEM's finest runs in ``rom_vs_fem``'s cache of
+the law (run ``python -m experiments.rom_vs_fem [--smp-law ...]`` first). One ROM run per
+column (24 sub-steps, the accuracy tests' reading) drives one ``EndZones`` per constant
+pair (they are post-processing), so the whole grid costs three runs. Prints each pair's
+six tip errors (% of the FEM's tip displacement) and the best pair by the largest.
+Measured: svk (6, 0.2) puts all six within 1.1 % (the module's constants); neo_hookean
+has no pair within 3 % (best (4, 0) with 8.5 %: the 1 x 2 column's tips stay >= 4.5 %
+off whatever the pair). ~10 s.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from experiments import rom_vs_fem as R
+from solver import scenes
+from solver.rom import RomModel
+from solver.rom.end_zones import EndZones
+
+COLUMNS = ("B1x2", "B1x4", "B1x8")
+BETA_TOP = (2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0)
+BETA_BASE = (0.0, 0.1, 0.2, 0.3, 0.4)
+N_SUB = 24
+STATES = {6: "table1", 7: "unload"}
+
+
+def tips(case, pairs):
+    """Per constant pair: the ROM's corrected tip after each protocol step."""
+    sc = dataclasses.replace(R.make_scene(case), smp=R.SMP)
+    m = RomModel(sc, section_law="compliant", equilibrium=True)
+    with warnings.catch_warnings():          # the NH law's "fitted for svk" warning
+        warnings.simplefilter("ignore", UserWarning)
+        ezs = {p: EndZones(m, *p) for p in pairs}
+    proto = scenes.lock_and_unload()
+    nz = sc.n_zones
+    pH0, T0 = np.full(nz, float(sc.ref_pH)), proto.steps[0].T_per_zone(nz)
+    out = {p: [] for p in pairs}
+    for st in proto.steps:
+        pH1, T1 = st.pH_per_zone(nz), st.T_per_zone(nz)
+        for a in np.arange(1, N_SUB + 1) / N_SUB:       # the ramps of simulate_rom(ramp=True)
+            s = m.step(pH0 + a * (pH1 - pH0), T0 + (a - 0.5 / N_SUB) * (T1 - T0),
+                       st.duration_s / N_SUB, np.zeros(3))
+            if not s.converged[0]:
+                raise RuntimeError(f"{case}: ROM step failed")
+            for ez in ezs.values():
+                ez.update(st.duration_s / N_SUB, m.temperatures_K()[0])
+        pH0, T0 = pH1, T1
+        for p, ez in ezs.items():
+            out[p].append(np.asarray(ez.tip()[0]))
+    return sc, out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--smp-law", default="svk", choices=("svk", "neo_hookean"))
+    ap.add_argument("--out", default=None,
+                    help="default experiments/results/end_zone_fit_<smp law>.json")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    R.set_smp_law(args.smp_law)
+    cache = R.load_cache(R.fem_cache_path(argparse.Namespace(fem_cache=None)))
+    pairs = [(bt, bb) for bt in BETA_TOP for bb in BETA_BASE]
+    errs = {p: [] for p in pairs}
+    for case in COLUMNS:
+        fine = R.case_meshes(case, None)[-1]
+        fem = cache.get(R.fem_key(case, fine))
+        if not (fem and fem.get("converged")):
+            raise SystemExit(f"no converged FEM run {R.fem_key(case, fine)} in the cache: run "
+                             f"python -m experiments.rom_vs_fem --smp-law {args.smp_law}")
+        sc, out = tips(case, pairs)
+        X = np.array([0.0, 0.0, sc.length_mm])
+        for p in pairs:
+            for i in STATES:
+                tf = np.asarray(fem["steps"][i]["tip_mm"])
+                errs[p].append(float(np.linalg.norm(out[p][i] - tf) / np.linalg.norm(tf - X)))
+    labels = [f"{c} {w}" for c in COLUMNS for w in STATES.values()]
+    print("tip errors, % of the FEM's tip displacement: " + ", ".join(labels))
+    for p in pairs:
+        print(f"  BETA_TOP {p[0]:4g} BETA_BASE {p[1]:3g}: " +
+              " ".join(f"{100 * e:5.1f}" for e in errs[p]) + f"  max {100 * max(errs[p]):5.1f}")
+    best = min(pairs, key=lambda p: max(errs[p]))
+    print(f"best ({args.smp_law}): BETA_TOP {best[0]:g}, BETA_BASE {best[1]:g}, largest error "
+          f"{100 * max(errs[best]):.1f} %")
+    out = Path(args.out or f"experiments/results/end_zone_fit_{args.smp_law}.json")
+    out.write_text(json.dumps(dict(
+        command=f"python -m experiments.end_zone_fit --smp-law {args.smp_law}",
+        columns=COLUMNS, states=list(STATES.values()), n_sub=N_SUB,
+        errors={f"{p[0]:g},{p[1]:g}": e for p, e in errs.items()},
+        best=dict(beta_top=best[0], beta_base=best[1], max_error=max(errs[best])),
+        wall_time_s=time.perf_counter() - t0), indent=1))
+    print(f"wrote {out} ({time.perf_counter() - t0:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
