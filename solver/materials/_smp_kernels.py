@@ -97,6 +97,23 @@ def unit_iso_voigt(nu, D1):
         D1[I + 3, I + 3] = mu
 
 
+@njit(cache=True, inline="always")
+def _branches(q, dxi, E, tau, h_old, h_new, incr, S):
+    """The Prony branches of point q: h_b <- exp(-x) h_b + E_b g(x) incr (incr the unit
+    stress increment, Voigt), added to S[q]; returns the tangent factor sum E_b g_b."""
+    tan = 0.0
+    for b in range(E.shape[0]):
+        x = dxi[q] / tau[b]
+        g = g_factor(x)
+        ex = math.exp(-x)
+        tan += E[b] * g
+        for I in range(6):
+            h = ex * h_old[q, b, I] + E[b] * g * incr[I]
+            h_new[q, b, I] = h
+            S[q, I] += h
+    return tan
+
+
 @njit(cache=True)
 def smp_pk2(F, E_old, h_old, dxi, E_inf, E, tau, nu, S, D, E_new, h_new):
     """PK2 stress S (n,6) and tangent D = dS/dE (n,6,6), MPa; new state in E_new, h_new.
@@ -105,7 +122,6 @@ def smp_pk2(F, E_old, h_old, dxi, E_inf, E, tau, nu, S, D, E_new, h_new):
     branch stresses; dxi (n,) reduced-time increment of the step at each point.
     """
     n = F.shape[0]
-    nb = E.shape[0]
     D1 = np.empty((6, 6))
     unit_iso_voigt(nu, D1)
     dE = np.empty(6)
@@ -131,16 +147,7 @@ def smp_pk2(F, E_old, h_old, dxi, E_inf, E, tau, nu, S, D, E_new, h_new):
             s1[I] = a
             s0[I] = b0
             S[q, I] = E_inf * b0
-        tan = E_inf
-        for b in range(nb):
-            x = dxi[q] / tau[b]
-            g = g_factor(x)
-            ex = math.exp(-x)
-            tan += E[b] * g
-            for I in range(6):
-                h = ex * h_old[q, b, I] + E[b] * g * s1[I]
-                h_new[q, b, I] = h
-                S[q, I] += h
+        tan = E_inf + _branches(q, dxi, E, tau, h_old, h_new, s1, S)
         for I in range(6):
             for J in range(6):
                 D[q, I, J] = tan * D1[I, J]
@@ -161,11 +168,11 @@ def smp_pk2_nh(F, S0_old, h_old, dxi, E_inf, E, tau, nu, S, D, S0_new, h_new):
     det C <= 0 (their outputs are zero).
     """
     n = F.shape[0]
-    nb = E.shape[0]
     lam = nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
     mu = 0.5 / (1.0 + nu)
     C = np.empty((3, 3))
     Ci = np.empty((3, 3))
+    ds = np.empty(6)
     nbad = 0
     for q in range(n):
         for i in range(3):
@@ -195,22 +202,14 @@ def smp_pk2_nh(F, S0_old, h_old, dxi, E_inf, E, tau, nu, S, D, S0_new, h_new):
         Ci[2, 0] = Ci[0, 2]
         Ci[2, 1] = Ci[1, 2]
         lnJ = 0.5 * math.log(detC)
-        tan = E_inf
         for I in range(6):
             i = VOIGT[I, 0]
             j = VOIGT[I, 1]
             s0 = mu * ((1.0 if i == j else 0.0) - Ci[i, j]) + lam * lnJ * Ci[i, j]
             S0_new[q, I] = s0
             S[q, I] = E_inf * s0
-        for b in range(nb):
-            x = dxi[q] / tau[b]
-            g = g_factor(x)
-            ex = math.exp(-x)
-            tan += E[b] * g
-            for I in range(6):
-                h = ex * h_old[q, b, I] + E[b] * g * (S0_new[q, I] - S0_old[q, I])
-                h_new[q, b, I] = h
-                S[q, I] += h
+            ds[I] = s0 - S0_old[q, I]
+        tan = E_inf + _branches(q, dxi, E, tau, h_old, h_new, ds, S)
         a = mu - lam * lnJ
         for I in range(6):
             i = VOIGT[I, 0]

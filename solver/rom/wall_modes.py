@@ -364,10 +364,9 @@ def _svk_stress(U, Q, dN, Dm):
     return F, Ev, Ev @ Dm.T
 
 
-def _svk_plane(U, Q, dN, w, Dm, want_K):
-    """Plane-strain St Venant-Kirchhoff (E = 1): element energies, forces, tangents."""
-    F, Ev, Sv = _svk_stress(U, Q, dN, Dm)
-    W = 0.5 * np.einsum("mgi,mgi,mg->m", Ev, Sv, w)
+def _plane_forces(F, dN, w, Sv, Dq, want_K):
+    """Element forces and tangents of a plane Total-Lagrangian field: F, the PK2 stress Sv
+    (Voigt xx, yy, xy) and its tangent Dq (3, 3) or per Gauss point (m, g, 3, 3)."""
     B = np.zeros(dN.shape[:2] + (3, 4, 2))
     for k in range(2):
         B[..., 0, :, k] = F[..., k, 0, None] * dN[..., 0, :]
@@ -376,16 +375,24 @@ def _svk_plane(U, Q, dN, w, Dm, want_K):
     B = B.reshape(dN.shape[:2] + (3, 8))
     fe = np.einsum("mgin,mgi,mg->mn", B, Sv, w)
     if not want_K:
-        return W, fe, None
+        return fe, None
     S = np.empty(F.shape)
     S[..., 0, 0] = Sv[..., 0]
     S[..., 1, 1] = Sv[..., 1]
     S[..., 0, 1] = S[..., 1, 0] = Sv[..., 2]
-    Ke = np.einsum("mgia,ij,mgjb,mg->mab", B, Dm, B, w)
+    Dq = np.broadcast_to(Dq, F.shape[:2] + (3, 3))
+    Ke = np.einsum("mgia,mgij,mgjb,mg->mab", B, Dq, B, w)
     G = np.einsum("mgan,mgab,mgbp,mg->mnp", dN, S, dN, w)
     Ke[:, 0::2, 0::2] += G
     Ke[:, 1::2, 1::2] += G
-    return W, fe, Ke
+    return fe, Ke
+
+
+def _svk_plane(U, Q, dN, w, Dm, want_K):
+    """Plane-strain St Venant-Kirchhoff (E = 1): element energies, forces, tangents."""
+    F, Ev, Sv = _svk_stress(U, Q, dN, Dm)
+    W = 0.5 * np.einsum("mgi,mgi,mg->m", Ev, Sv, w)
+    return (W,) + _plane_forces(F, dN, w, Sv, Dm, want_K)
 
 
 def _nh_plane(U, Q, dN, w, nu, want_K, parts=False):
@@ -412,28 +419,16 @@ def _nh_plane(U, Q, dN, w, nu, want_K, parts=False):
     W = np.einsum("mg,mg->m", Wd + Wv, w)
     S = mu * (np.eye(2) - Ci) + (lm * lnj)[..., None, None] * Ci
     Sv = np.stack([S[..., 0, 0], S[..., 1, 1], S[..., 0, 1]], -1)
-    B = np.zeros(dN.shape[:2] + (3, 4, 2))
-    for k in range(2):
-        B[..., 0, :, k] = F[..., k, 0, None] * dN[..., 0, :]
-        B[..., 1, :, k] = F[..., k, 1, None] * dN[..., 1, :]
-        B[..., 2, :, k] = F[..., k, 0, None] * dN[..., 1, :] + F[..., k, 1, None] * dN[..., 0, :]
-    B = B.reshape(dN.shape[:2] + (3, 8))
-    fe = np.einsum("mgin,mgi,mg->mn", B, Sv, w)
     extra = ((np.einsum("mg,mg->m", Wd, w), np.einsum("mg,mg->m", Wv, w), lnj),) if parts else ()
-    if not want_K:
-        return (W, fe, None) + extra
-    V = ((0, 0), (1, 1), (0, 1))
-    Dm = np.empty(F.shape[:2] + (3, 3))
-    a = mu - lm * lnj
-    for I, (i, jj) in enumerate(V):
-        for J, (k, m) in enumerate(V):
-            Dm[..., I, J] = lm * Ci[..., i, jj] * Ci[..., k, m] + a * (
-                Ci[..., i, k] * Ci[..., jj, m] + Ci[..., i, m] * Ci[..., jj, k])
-    Ke = np.einsum("mgia,mgij,mgjb,mg->mab", B, Dm, B, w)
-    G = np.einsum("mgan,mgab,mgbp,mg->mnp", dN, S, dN, w)
-    Ke[:, 0::2, 0::2] += G
-    Ke[:, 1::2, 1::2] += G
-    return (W, fe, Ke) + extra
+    Dm = None
+    if want_K:
+        Dm = np.empty(F.shape[:2] + (3, 3))
+        a = mu - lm * lnj
+        for I, (i, jj) in enumerate(((0, 0), (1, 1), (0, 1))):
+            for J, (k, m) in enumerate(((0, 0), (1, 1), (0, 1))):
+                Dm[..., I, J] = lm * Ci[..., i, jj] * Ci[..., k, m] + a * (
+                    Ci[..., i, k] * Ci[..., jj, m] + Ci[..., i, m] * Ci[..., jj, k])
+    return (W,) + _plane_forces(F, dN, w, Sv, Dm, want_K) + extra
 
 
 def _area_ops(X, loop, n):
