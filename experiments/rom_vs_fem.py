@@ -9,9 +9,14 @@ and curling blocks (Lv, xi_d[, Lh, xi_t]). For each case, after the paper's Tabl
 (actuation pH 2 -> 8 at 360 K, cooling to 295 K) and after ``scenes.lock_and_unload``
 (then pH 2 at 295 K): bending angle and tip position of the FEM on two meshes (the
 finer is the reference, its change from the coarser one the discretisation-error
-estimate; single columns 2.0 / 1.5 mm, blocks of 2-3 columns 3.5 / 3.0 mm because finer
-ones do not converge, see ``CASES``) and of the ROM with ``section_law`` 'confined'
-(before this work) and 'compliant' + end zones (after).
+estimate; single columns 2.0 / 1.5 mm; blocks of 2-3 columns refined in the gel
+because uniform finer meshes do not converge, the curling column's 1.5 mm mesh too,
+see ``CASES``) and of
+the ROM with ``section_law`` 'confined' (before this work) and 'compliant' + end zones
+(after). ``--smp-law neo_hookean``: both models with the SMP law's neo-Hookean
+finite-strain form (``SMPParams.strain_law``; its FEM converges on uniform meshes,
+``NH_MESHES``), own FEM cache and results file; ``--write-reference`` adds its
+section-law runs (periodic column, long blocks) to the test reference.
 
 Both models read the protocol the same way: pH and T ramp linearly over each step (the
 FEM's reading; ``simulate_rom(..., ramp=True)``). The FEM solves each protocol step in
