@@ -41,15 +41,18 @@ def test_shape_locking_and_recovery_emerge():
 
 
 @pytest.mark.parametrize("law,scene", [
-    ("compliant", "bending"), ("confined", "bending"), ("compliant", "curling")])
+    ("compliant", "bending"), ("confined", "bending"), ("compliant", "curling"),
+    ("compliant", "bending-nh")])
 def test_creep_does_not_depend_on_the_step_size(law, scene):
     """A block held at pH 8, 360 K while its rubbery wall creeps: the same 6 h hold in 6
     or in 200 steps ends at the same bending (the viscoelastic state is integrated, not
     re-linearised per step). The compliant law once expanded a core's stretch gradient
     with the step's algorithmic wall modulus: 1.3643 deg after 6 steps, 1.3263 after
     600 (2 x 4 block)."""
-    sc = (scenes.bending_block(2, 4, 1.0, gel=VAL, smp="liu") if scene == "bending" else
-          scenes.curling_block(4, 1.0, Lh=1, xi_t_mm=0.0, gel=VAL, smp="liu"))
+    from solver.materials.smp_params import get_smp_preset
+    smp = get_smp_preset("liu").with_(strain_law="neo_hookean") if scene.endswith("nh") else "liu"
+    sc = (scenes.bending_block(2, 4, 1.0, gel=VAL, smp=smp) if scene.startswith("bending") else
+          scenes.curling_block(4, 1.0, Lh=1, xi_t_mm=0.0, gel=VAL, smp=smp))
     out = []
     for n in (6, 200):
         m = RomModel(sc, equilibrium=True, section_law=law)
@@ -96,6 +99,27 @@ def test_hard_stimuli_never_blow_up(kernel):
         for v in _state(m).values():
             assert np.all(np.isfinite(v))
     assert np.isfinite(m.bending_angle_deg()).all()
+
+
+@pytest.mark.parametrize("strain_law", ["svk", "neo_hookean"])
+def test_compliant_law_hard_stimuli_never_blow_up(strain_law):
+    """The same stimuli through the compliant cell law (lateral Newton per core) with
+    either finite-strain form of the SMP wall: 100 layers of a 2-column block, glassy /
+    rubbery jumps, pH 2 <-> 8 in one step, dt 0 and 1e9 s."""
+    from solver.materials.smp_params import get_smp_preset
+    smp = get_smp_preset("liu").with_(strain_law=strain_law)
+    m = RomModel(scenes.bending_block(2, 100, 1.0, gel=VAL, smp=smp), section_law="compliant",
+                 T0_K=295.0, tau_gel_s=10.0)
+    angles = []
+    for pH, T, dt in [(8.0, 295.0, 0.0), (8.0, 295.0, 1e9), (2.0, 360.0, 0.0),
+                      (8.0, 360.0, 1e9), (8.0, 295.0, 0.0), (2.0, 295.0, 1e9),
+                      (8.0, 360.0, 0.0), (2.0, 295.0, 0.0)]:
+        st = m.step(pH, T, dt)
+        assert st.ok, (pH, T, dt, st)
+        for v in _state(m).values():
+            assert np.all(np.isfinite(v))
+        angles.append(float(m.bending_angle_deg()[0, 0]))
+    assert max(angles) > 20.0, angles          # the rubbery, swollen block did bend
 
 
 @pytest.mark.parametrize("kernel", ["planar", "3d"])
