@@ -1,6 +1,6 @@
 """Where the ROM's end-zone model fails: the FEM's top face by region and column.
 
-Run:  python -m experiments.end_zone_regions [--out experiments/results/end_zone_regions.json]
+Run:  python -m experiments.end_zone_regions [--smp-law svk|neo_hookean] [--out FILE.json]
 
 Diagnostic of issue 4's remaining misses (``experiments/rom_vs_fem.py``: the two-column
 and curling blocks' face angles, 3-8 % off). The ROM's end zones (``solver.rom.
@@ -14,7 +14,8 @@ after Table 1 and after unloading, and feeds the FEM's own region means to the R
 tilt formula.
 
 Cases: bending_block(1, 4) with d0 = 15 / 16 / 17 mm (2 mm mesh) and the blocks of
-``BLOCKS`` (``rom_vs_fem`` cases on their reference meshes; the curling column on 2 mm);
+``BLOCKS`` (``rom_vs_fem`` cases on the uniform meshes of their pairs, the curling
+column on 2 mm; ``BLOCKS_NH`` with ``--smp-law neo_hookean``);
 validation gel + liu SMP, lock_and_unload protocol as in ``rom_vs_fem``. ~5 min.
 
 Per column and state: FEM and ROM gel offset, wall offset, their split; per single
@@ -37,9 +38,11 @@ from solver import scenes
 
 SINGLE_D = (15.0, 16.0, 17.0)
 SINGLE_MESH = 2.0
-#: blocks and their FEM meshes (those of ``rom_vs_fem.CASES``' references, 2 mm for the
+#: blocks and their FEM meshes (the uniform meshes of ``rom_vs_fem.CASES``' pairs, 2 mm for the
 #: curling column)
 BLOCKS = (("B2x4", 2.5), ("B2x4t05", 2.5), ("B2x8", 3.0), ("C1x4d1", 2.0))
+#: with the neo-Hookean SMP law (``--smp-law``), whose FEM converges on uniform meshes
+BLOCKS_NH = (("B2x2", 2.0), ("B2x4", 2.5), ("B2x4t05", 2.5), ("C1x4d1", 2.0))
 STATES = {6: "table1", 7: "unload"}
 
 
@@ -136,12 +139,19 @@ def analyse(name, scene, mesh_size_mm):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="experiments/results/end_zone_regions.json")
+    ap.add_argument("--smp-law", default="svk", choices=("svk", "neo_hookean"))
+    ap.add_argument("--out", default=None,
+                    help="default experiments/results/end_zone_regions[_<smp law>].json")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
+    R.set_smp_law(args.smp_law)
+    blocks = BLOCKS if args.smp_law == "svk" else BLOCKS_NH
+    if args.out is None:
+        args.out = ("experiments/results/end_zone_regions.json" if args.smp_law == "svk" else
+                    f"experiments/results/end_zone_regions_{args.smp_law}.json")
     cases = [(f"B1x4 d{d:g}", scenes.bending_block(1, 4, 0.0, d0_mm=d, gel=R.GEL, smp=R.SMP),
               SINGLE_MESH) for d in SINGLE_D]
-    cases += [(k, R.make_scene(k), h) for k, h in BLOCKS]
+    cases += [(k, R.make_scene(k), h) for k, h in blocks]
     rows = []
     for name, sc, h in cases:
         rs, tf = analyse(name, sc, h)
@@ -162,13 +172,14 @@ def main(argv=None):
     print("\nface angle (deg): FEM | ROM | ROM formula fed with the FEM's region means "
           "| that minus the FEM")
     for r in rows:
-        if r["case"] in dict(BLOCKS):
+        if r["case"] in dict(blocks):
             print(f"  {r['case']:8s} {r['state']:7s} {r['fem_face_deg']:.4f} | "
                   f"{r['rom_face_deg']:.4f} | {r['formula_with_fem_means_deg']:.4f} | "
                   f"{r['formula_with_fem_means_deg'] - r['fem_face_deg']:+.4f}  "
                   f"(ROM rod {r['rod_deg']:.4f})")
     Path(args.out).write_text(json.dumps(dict(
-        command="python -m experiments.end_zone_regions", rows=rows,
+        command="python -m experiments.end_zone_regions" + (
+            "" if args.smp_law == "svk" else f" --smp-law {args.smp_law}"), rows=rows,
         wall_time_s=time.perf_counter() - t0), indent=1))
     print(f"wrote {args.out} ({time.perf_counter() - t0:.0f} s)")
 
