@@ -43,7 +43,8 @@ The FEM fits the face plane to the *deformed* nodes, which the cores have pushed
 laterally (the FEM's top face: dx/dX = 1.19 after Table 1, 1.18 unloaded, B2x4; the
 ROM's top element mu = 1.16), so an offset pattern tilts it by its reference slope over
 that lateral stretch; the ROM divides its slopes by the mu of its own deformed lever
-arms (``_cell_law``). Measured (48 sub-steps, against the 3 mm FEM references), angle
+arms (``_cell_law``). Measured (48 sub-steps, against the uniform 3 mm FEM meshes of the
+time; the gel-refined references now in use are in the README), angle
 errors after Table 1 / after unloading, without -> with it: B2x2 +7.7 / -12.6 -> +6.4 /
 +5.8 %, B2x4 +3.7 / -8.6 -> +3.1 / -2.3 %, B2x8 +2.9 / -2.4 -> +2.5 / +0.3 %, xi_t 0.5
 +6.3 / -9.3 -> +5.6 / -2.7 %, curling column +5.6 / -23.8 -> +4.1 / -7.6 %. Single
