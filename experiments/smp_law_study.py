@@ -21,7 +21,8 @@ What this measures:
   position, least Gauss-point J of the last invalid trial).
 The ROM against the FEM with each law is ``python -m experiments.rom_vs_fem [--smp-law
 neo_hookean]``; this script's summary reads their JSON results when present.
-~20 min (``--quick``: 3 mm, 1 / 2 gel elements and 2 wall elements radially, ~5 min).
+~30 min, most of it in the SVK runs that fail (``--quick``: 3 mm, 1 / 2 gel elements and 2
+wall elements radially, ~3 min).
 """
 from __future__ import annotations
 
