@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from experiments.rom_vs_fem import mesh_spec
 from solver import scenes, simulate
 from solver.materials import fig3a_validation
 
@@ -26,18 +27,20 @@ def case_scenes(quick: bool):
     validation gel with the liu SMP).
 
     quick: the 2 x 2 bending block. Full: a 2 x 4 bending block on 5 / 4 / 3.5 / 3 /
-    2.5 mm (blocks of two or more columns do not converge on finer meshes: the gel's free
-    top folds over the shared wall; ``experiments/rom_vs_fem.py``) and a curling column
-    (Lv 4, xi_d 1 mm) on 4 / 3 / 2 / 1.5 mm."""
+    2.5 mm and 2.5 mm with 2 gel elements radially (uniform finer meshes of blocks of two
+    or more columns do not converge: the St Venant-Kirchhoff wall collapses at the shared
+    wall's top; ``experiments/rom_vs_fem.py``, CASES) and a curling column (Lv 4, xi_d 1 mm)
+    on 4 / 3 / 2 / 1.5 mm and 1.5 mm with 3 gel elements radially, the finest of each
+    the reference (as ``rom_vs_fem``'s); mesh entries as ``rom_vs_fem.mesh_spec``."""
     gel = fig3a_validation(0.10)
     if quick:
         return [("bending_block(2, 2, 1.0)", scenes.bending_block(2, 2, 1.0, gel=gel, smp="liu"),
-                 (5.0, 4.0, 3.0))]
+                 (5.0, 4.0, 3.0, "3/gr3"))]
     return [("bending_block(2, 4, 1.0)", scenes.bending_block(2, 4, 1.0, gel=gel, smp="liu"),
-             (5.0, 4.0, 3.5, 3.0, 2.5)),
+             (5.0, 4.0, 3.5, 3.0, 2.5, "2.5/gr2")),
             ("curling_block(4, 1.0, Lh=1)",
              scenes.curling_block(4, 1.0, Lh=1, xi_t_mm=0.0, gel=gel, smp="liu"),
-             (4.0, 3.0, 2.0, 1.5))]
+             (4.0, 3.0, 2.0, 1.5, "1.5/gr3"))]
 
 
 #: ROM options: the compliant law with its end zones (the tip measured as the FEM
@@ -75,10 +78,12 @@ def run_case(name, scene, sizes):
                          angle_deg=r.bending_angle_deg, tip_mm=r.tip_position_mm.tolist(),
                          wall_time_s=first, run_s=time.perf_counter() - t,
                          converged=r.converged))
-    for h in sizes:
+    for m in sizes:
+        h, counts = mesh_spec(m)
+        label = f"{h:g} mm" + "".join(f", {v} gel radial" for v in counts.values())
         t = time.perf_counter()
-        r = simulate(scene, model="fem", mesh_size_mm=h, substeps=FEM_SUBSTEPS)
-        rows.append(dict(scene=name, model="fem", resolution=f"{h:g} mm", res_value=h,
+        r = simulate(scene, model="fem", mesh_size_mm=h, substeps=FEM_SUBSTEPS, **counts)
+        rows.append(dict(scene=name, model="fem", resolution=label, res_value=h,
                          angle_deg=r.bending_angle_deg, tip_mm=r.tip_position_mm.tolist(),
                          wall_time_s=time.perf_counter() - t, converged=r.converged,
                          n_dofs=r.extras["n_dofs"]))
@@ -107,11 +112,11 @@ def main(argv=None):
         print(f"case: {name}, validation gel Nv 0.10, liu SMP, Table 1; reference = FEM "
               f"{ref['resolution']} (angle {ref['angle_deg']:.4f} deg; its change from the "
               f"next coarser mesh: {100 * ref_err:.1f} %)")
-        print(f"{'model':5s} {'resolution':>12s} {'angle (deg)':>12s} {'error_rel':>10s} "
+        print(f"{'model':5s} {'resolution':>20s} {'angle (deg)':>12s} {'error_rel':>10s} "
               f"{'tip err/L':>10s} {'wall (s)':>9s} {'repeat (s)':>10s}")
         for r in rr:
             rep = f"{r['run_s']:10.3f}" if "run_s" in r else ""
-            print(f"{r['model']:5s} {r['resolution']:>12s} {r['angle_deg']:12.4f} "
+            print(f"{r['model']:5s} {r['resolution']:>20s} {r['angle_deg']:12.4f} "
                   f"{r['error_rel']:10.4f} {r['tip_error_rel']:10.5f} {r['wall_time_s']:9.3f} "
                   f"{rep}")
     out = Path(args.out)
