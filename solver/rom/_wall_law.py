@@ -85,8 +85,11 @@ def free_tau(lam, nu, law):
 
 @njit(cache=True, inline="always")
 def fibre_measure(lam, nu, law):
-    """Unit axial stress measure f(lam) of a uniaxial wall fibre and df/dlam."""
+    """Unit axial stress measure f(lam) of a uniaxial wall fibre and df/dlam (NH: lam
+    clamped to >= 0.05, where the caller has already flagged the fibre as invalid)."""
     if law == LAW_NH:
+        if not (lam > 0.05):
+            lam = 0.05
         mu = 0.5 / (1.0 + nu)
         t2, h, _ = nh_tau2(lam, nu)
         il2 = 1.0 / (lam * lam)
