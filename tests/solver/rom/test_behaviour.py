@@ -90,7 +90,13 @@ def test_hard_stimuli_never_blow_up(kernel):
     """Glassy SMP next to a strongly swelling gel, pH 2 -> 8 in one step, 100 layers,
     T jumps, dt = 0 and 1e9 s: every step converges (or fails cleanly), no NaN."""
     sc = scenes.bending_block(3, 100, 0.5, gel=VAL)
-    m = RomModel(sc, kernel=kernel, T0_K=295.0, tau_gel_s=10.0)
+    _hard_stimuli(RomModel(sc, kernel=kernel, T0_K=295.0, tau_gel_s=10.0))
+
+
+def _hard_stimuli(m):
+    """Glassy / rubbery and pH 2 <-> 8 jumps, dt 0 and 1e9 s: every step converges and
+    the whole state stays finite; returns the bending angle after each step."""
+    angles = []
     for pH, T, dt in [(8.0, 295.0, 0.0), (8.0, 295.0, 1e9), (2.0, 360.0, 0.0),
                       (8.0, 360.0, 1e9), (8.0, 295.0, 0.0), (2.0, 295.0, 1e9),
                       (8.0, 360.0, 0.0), (2.0, 295.0, 0.0)]:
@@ -98,7 +104,9 @@ def test_hard_stimuli_never_blow_up(kernel):
         assert st.ok, (pH, T, dt, st)
         for v in _state(m).values():
             assert np.all(np.isfinite(v))
-    assert np.isfinite(m.bending_angle_deg()).all()
+        assert np.isfinite(m.bending_angle_deg()).all()
+        angles.append(float(m.bending_angle_deg()[0, 0]))
+    return angles
 
 
 @pytest.mark.parametrize("strain_law", ["svk", "neo_hookean"])
@@ -108,17 +116,8 @@ def test_compliant_law_hard_stimuli_never_blow_up(strain_law):
     rubbery jumps, pH 2 <-> 8 in one step, dt 0 and 1e9 s."""
     from solver.materials.smp_params import get_smp_preset
     smp = get_smp_preset("liu").with_(strain_law=strain_law)
-    m = RomModel(scenes.bending_block(2, 100, 1.0, gel=VAL, smp=smp), section_law="compliant",
-                 T0_K=295.0, tau_gel_s=10.0)
-    angles = []
-    for pH, T, dt in [(8.0, 295.0, 0.0), (8.0, 295.0, 1e9), (2.0, 360.0, 0.0),
-                      (8.0, 360.0, 1e9), (8.0, 295.0, 0.0), (2.0, 295.0, 1e9),
-                      (8.0, 360.0, 0.0), (2.0, 295.0, 0.0)]:
-        st = m.step(pH, T, dt)
-        assert st.ok, (pH, T, dt, st)
-        for v in _state(m).values():
-            assert np.all(np.isfinite(v))
-        angles.append(float(m.bending_angle_deg()[0, 0]))
+    angles = _hard_stimuli(RomModel(scenes.bending_block(2, 100, 1.0, gel=VAL, smp=smp),
+                                    section_law="compliant", T0_K=295.0, tau_gel_s=10.0))
     assert max(angles) > 20.0, angles          # the rubbery, swollen block did bend
 
 
