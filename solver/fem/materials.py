@@ -216,9 +216,8 @@ class SMPAdapter(MaterialAdapter):
             _k.log10_shift_many(T, P.Tg_K, P.C1, P.C2_K, out)
             return np.power(10.0, out)
 
-        if kernel is None and P.strain_law == "neo_hookean":
-            kernel = _k.smp_pk2_nh
-        ad = cls(P.E_inf_MPa, P.prony_E_MPa, P.prony_tau_s, P.nu, shift=shift, kernel=kernel)
+        ad = cls(P.E_inf_MPa, P.prony_E_MPa, P.prony_tau_s, P.nu, shift=shift,
+                 kernel=_k.pk2_kernel(P.strain_law) if kernel is None else kernel)
         ad.params = P
         return ad
 

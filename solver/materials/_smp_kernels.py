@@ -220,3 +220,9 @@ def smp_pk2_nh(F, S0_old, h_old, dxi, E_inf, E, tau, nu, S, D, S0_new, h_new):
                 D[q, I, J] = tan * (lam * Ci[i, j] * Ci[k, m]
                                     + a * (Ci[i, k] * Ci[j, m] + Ci[i, m] * Ci[j, k]))
     return nbad
+
+
+def pk2_kernel(strain_law):
+    """The point kernel of ``SMPParams.strain_law`` ("svk": ``smp_pk2``, "neo_hookean":
+    ``smp_pk2_nh``; same signature)."""
+    return smp_pk2 if strain_law == "svk" else smp_pk2_nh

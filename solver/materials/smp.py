@@ -146,11 +146,10 @@ class SMPLaw:
         S, E_new = np.empty((n, 6)), np.empty((n, 6))
         D, h_new = np.empty((n, 6, 6)), np.empty((n, self.n_branches, 6))
         p = self.params
-        kernel = _k.smp_pk2 if p.strain_law == "svk" else _k.smp_pk2_nh
-        kernel(np.ascontiguousarray(F.reshape(n, 3, 3)),
-                   np.ascontiguousarray(E_old.reshape(n, 6)),
-                   np.ascontiguousarray(h_old.reshape(n, self.n_branches, 6)),
-                   dxi, p.E_inf_MPa, self._E, self._tau, p.nu, S, D, E_new, h_new)
+        _k.pk2_kernel(p.strain_law)(
+            np.ascontiguousarray(F.reshape(n, 3, 3)), np.ascontiguousarray(E_old.reshape(n, 6)),
+            np.ascontiguousarray(h_old.reshape(n, self.n_branches, 6)),
+            dxi, p.E_inf_MPa, self._E, self._tau, p.nu, S, D, E_new, h_new)
         return (S.reshape(lead + (6,)), D.reshape(lead + (6, 6)),
                 E_new.reshape(lead + (6,)), h_new.reshape(lead + (self.n_branches, 6)))
 

@@ -48,8 +48,8 @@ from dataclasses import dataclass, replace
 
 from .._validate import check_choice, check_scalar
 
-LOG10_AT_MAX = 30.0
-STRAIN_LAWS = ("svk", "neo_hookean")      # clamp of log10 a_T (WLF is singular at T = Tg - C2)
+LOG10_AT_MAX = 30.0      # clamp of log10 a_T (WLF is singular at T = Tg - C2)
+STRAIN_LAWS = ("svk", "neo_hookean")
 
 # --- PLA one-branch fit, from fit_pla_prony() (see module docstring) -------------
 PLA_TG_K, PLA_C1, PLA_C2_K = 334.0, 6.14, 293.0
@@ -80,8 +80,9 @@ class SMPParams:
             "neo_hookean" (the same recursion on the stress of a unit compressible
             neo-Hookean law, Simo 1987; equal to "svk" to first order in the strain,
             but it stiffens in compression where SVK's nominal stress peaks at a stretch
-            of 1/sqrt(3) and falls to zero). Full model only so far
-            (``experiments/smp_law_study.py`` measures what it changes).
+            of 1/sqrt(3) and falls to zero). Both models (the ROM's compliant section
+            law; its confined law's wall is linear whatever this is);
+            ``experiments/smp_law_study.py`` measures what it changes.
     """
 
     name: str
