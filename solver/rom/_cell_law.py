@@ -99,7 +99,8 @@ from ..materials._donnan import osmotic_pressure
 from ._gel_fiber import (GP_CHI, GP_F, GP_G, GP_IDV, GP_ILAM0, GP_ILAM03, GP_K, GP_KTV,
                          GP_LNLAM03, GP_NV, GP_V0, GP_DV, GP_XPLUS, hermite_rows)
 from ._section import write_section
-from ._wall_law import LAW_NH, fibre_measure, free_tau, hoop_gamma_nh, wall_tau
+from ._wall_law import (LAW_NH, fibre_measure, free_tau, hoop_gamma_nh, hoop_phi,
+                        wall_tau)
 
 #: local Newton: tolerance on the lateral amplitude s (the last step is applied to the
 #: results to first order, so their error is ~S_TOL^2), iteration cap, step cap
@@ -107,33 +108,6 @@ S_TOL = 1e-6
 S_MAXIT = 40
 S_STEP = 0.2
 A_MIN_EXCESS = 1e-9      # J > 1 + this (the Donnan law is singular at J = 1)
-#: validity range of the fitted stiffening ratio (``wall_modes.S_LO``, ``S_HI``)
-S_LO = -0.025
-S_HI = 0.3
-
-
-@njit(cache=True, inline="always")
-def hoop_phi(x, c1, c2, c3):
-    """phi(x) = x sqrt(r(x)), r = 1 + c1 x + c2 x^2 + c3 x^3, and phi', phi'' (linear
-    extension outside [S_LO, S_HI])."""
-    xb = x
-    if x < S_LO:
-        xb = S_LO
-    elif x > S_HI:
-        xb = S_HI
-    r = 1.0 + xb * (c1 + xb * (c2 + xb * c3))
-    r1 = c1 + xb * (2.0 * c2 + 3.0 * xb * c3)
-    r2 = 2.0 * c2 + 6.0 * xb * c3
-    if r < 1e-3:
-        r = 1e-3
-    q = math.sqrt(r)
-    f = xb * q
-    f1 = q + 0.5 * xb * r1 / q
-    f2 = r1 / q + xb * (0.5 * r2 / q - 0.25 * r1 * r1 / (r * q))
-    if xb != x:
-        return f + f1 * (x - xb), f1, 0.0
-    return f, f1, f2
-
 
 @njit(cache=True, inline="always")
 def _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp):
@@ -217,7 +191,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         if nh:
             gam, gs, gss, gl, gsl, gll = hoop_gamma_nh(s, tau, taup, taupp, nhc[0], nhc[1],
                                                       nhc[2], nhc[3], nhc[4], nhc[5],
-                                                      nhc[6], S_LO, S_HI)
+                                                      nhc[6])
         else:
             f, f1, f2 = hoop_phi(sig, c1, c2, c3)
             gam = tau * tau * f

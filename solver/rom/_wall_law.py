@@ -21,8 +21,9 @@ by the lateral condition above)
          W_vol = l / 2 (ln j')^2.
 With the row solve's fits (``wall_modes``) this is 1/2 k11 gamma^2, gamma = sigma sqrt(rho),
     SVK: rho = tau^4 r(sigma);   NH: rho = tau^2 a_d r_d(sigma) + (1 - a_d) r_v(sigma),
-r = 1 + c1 sigma + c2 sigma^2 + c3 sigma^3 the stiffening ratios, a_d the deviatoric
-share of the small-strain energy.
+r = 1 + c1 sigma + c2 sigma^2 + c3 sigma^3 the stiffening ratios (``hoop_phi``: phi =
+sigma sqrt(r), extended linearly outside [S_LO, S_HI]), a_d the deviatoric share of the
+small-strain energy.
 """
 import math
 
@@ -31,6 +32,33 @@ from numba import njit
 LAW_SVK = 0
 LAW_NH = 1
 LAWS = {"svk": LAW_SVK, "neo_hookean": LAW_NH}
+
+#: validity range of the fitted stiffening ratio (``wall_modes.S_LO``, ``S_HI``)
+S_LO = -0.025
+S_HI = 0.3
+
+
+@njit(cache=True, inline="always")
+def hoop_phi(x, c1, c2, c3):
+    """phi(x) = x sqrt(r(x)), r = 1 + c1 x + c2 x^2 + c3 x^3, and phi', phi'' (linear
+    extension outside [S_LO, S_HI])."""
+    xb = x
+    if x < S_LO:
+        xb = S_LO
+    elif x > S_HI:
+        xb = S_HI
+    r = 1.0 + xb * (c1 + xb * (c2 + xb * c3))
+    r1 = c1 + xb * (2.0 * c2 + 3.0 * xb * c3)
+    r2 = 2.0 * c2 + 6.0 * xb * c3
+    if r < 1e-3:
+        r = 1e-3
+    q = math.sqrt(r)
+    f = xb * q
+    f1 = q + 0.5 * xb * r1 / q
+    f2 = r1 / q + xb * (0.5 * r2 / q - 0.25 * r1 * r1 / (r * q))
+    if xb != x:
+        return f + f1 * (x - xb), f1, 0.0
+    return f, f1, f2
 
 
 @njit(cache=True, inline="always")
@@ -98,22 +126,15 @@ def fibre_measure(lam, nu, law):
 
 
 @njit(cache=True, inline="always")
-def _ratio(u, c1, c2, c3, lo, hi):
-    """R(u) = (phi(u) / u)^2 with phi = u sqrt(r) on [lo, hi], r the cubic, extended
-    linearly in phi outside (as ``_cell_law.hoop_phi``); R, R', R''."""
-    if u >= lo and u <= hi:
+def _ratio(u, c1, c2, c3):
+    """R(u) = (phi(u) / u)^2 of ``hoop_phi`` (r on [S_LO, S_HI], from phi's linear
+    extension outside); R, R', R''."""
+    if u >= S_LO and u <= S_HI:
         r = 1.0 + u * (c1 + u * (c2 + u * c3))
         if r < 1e-3:
             r = 1e-3
         return r, c1 + u * (2.0 * c2 + 3.0 * u * c3), 2.0 * c2 + 6.0 * u * c3
-    ub = lo if u < lo else hi
-    rb = 1.0 + ub * (c1 + ub * (c2 + ub * c3))
-    if rb < 1e-3:
-        rb = 1e-3
-    r1b = c1 + ub * (2.0 * c2 + 3.0 * ub * c3)
-    qb = math.sqrt(rb)
-    f1 = qb + 0.5 * ub * r1b / qb
-    ph = ub * qb + f1 * (u - ub)
+    ph, f1, _ = hoop_phi(u, c1, c2, c3)
     iu = 1.0 / u
     R = ph * ph * iu * iu
     R1 = 2.0 * ph * f1 * iu * iu - 2.0 * ph * ph * iu * iu * iu
@@ -122,12 +143,12 @@ def _ratio(u, c1, c2, c3, lo, hi):
 
 
 @njit(cache=True, inline="always")
-def hoop_gamma_nh(s, tau, taup, taupp, ad, cd1, cd2, cd3, cv1, cv2, cv3, lo, hi):
+def hoop_gamma_nh(s, tau, taup, taupp, ad, cd1, cd2, cd3, cv1, cv2, cv3):
     """NH hoop measure gamma(s, lam) = u sqrt(rho(tau, u)), u = s / tau (module doc):
     (gamma, g_s, g_ss, g_l, g_sl, g_ll), l-derivatives at fixed s through tau(lam)."""
     u = s / tau
-    Rd, Rd1, Rd2 = _ratio(u, cd1, cd2, cd3, lo, hi)
-    Rv, Rv1, Rv2 = _ratio(u, cv1, cv2, cv3, lo, hi)
+    Rd, Rd1, Rd2 = _ratio(u, cd1, cd2, cd3)
+    Rv, Rv1, Rv2 = _ratio(u, cv1, cv2, cv3)
     av = 1.0 - ad
     t2 = tau * tau
     rho = t2 * ad * Rd + av * Rv
