@@ -7,7 +7,8 @@ bending_block(1, Lv), Lv = 2, 4, 8 (16 mm cores, validation gel + liu SMP), afte
 Table 1 and after unloading, against the FEM's finest runs in ``rom_vs_fem``'s cache of
 the law (run ``python -m experiments.rom_vs_fem [--smp-law ...]`` first). One ROM run per
 column (24 sub-steps, the accuracy tests' reading) drives one ``EndZones`` per constant
-pair (they are post-processing), so the whole grid costs three runs. Prints each pair's
+pair (they are post-processing; ``simulate_rom``'s ``on_substep``), so the whole grid
+costs three runs. Prints each pair's
 six tip errors (% of the FEM's tip displacement) and the best pair by the largest.
 Measured: svk (6, 0.2) puts all six within 1.1 % (the module's constants); neo_hookean
 has no pair within 3 % (best (4, 0) with 8.5 %: the 1 x 2 column's tips stay >= 4.5 %
@@ -26,7 +27,7 @@ import numpy as np
 
 from experiments import rom_vs_fem as R
 from solver import scenes
-from solver.rom import RomModel
+from solver.rom import simulate_rom
 from solver.rom.end_zones import EndZones
 
 COLUMNS = ("B1x2", "B1x4", "B1x8")
@@ -37,36 +38,34 @@ STATES = {6: "table1", 7: "unload"}
 
 
 def tips(case, pairs):
-    """Per constant pair: the ROM's corrected tip after each protocol step."""
+    """Per constant pair: the ROM's corrected tip after each protocol step (one
+    ``simulate_rom`` run driving one ``EndZones`` per pair)."""
     sc = dataclasses.replace(R.make_scene(case), smp=R.SMP)
-    m = RomModel(sc, section_law="compliant", equilibrium=True)
-    with warnings.catch_warnings():          # the NH law's "fitted for svk" warning
-        warnings.simplefilter("ignore", UserWarning)
-        ezs = {p: EndZones(m, *p) for p in pairs}
-    proto = scenes.lock_and_unload()
-    nz = sc.n_zones
-    pH0, T0 = np.full(nz, float(sc.ref_pH)), proto.steps[0].T_per_zone(nz)
-    out = {p: [] for p in pairs}
-    for st in proto.steps:
-        pH1, T1 = st.pH_per_zone(nz), st.T_per_zone(nz)
-        for a in np.arange(1, N_SUB + 1) / N_SUB:       # the ramps of simulate_rom(ramp=True)
-            s = m.step(pH0 + a * (pH1 - pH0), T0 + (a - 0.5 / N_SUB) * (T1 - T0),
-                       st.duration_s / N_SUB, np.zeros(3))
-            if not s.converged[0]:
-                raise RuntimeError(f"{case}: ROM step failed")
-            for ez in ezs.values():
-                ez.update(st.duration_s / N_SUB, m.temperatures_K()[0])
-        pH0, T0 = pH1, T1
+    ezs, out = {}, {p: [] for p in pairs}
+
+    def on_substep(m, dt):
+        if not ezs:
+            with warnings.catch_warnings():      # the NH law's "fitted for svk" warning
+                warnings.simplefilter("ignore", UserWarning)
+                ezs.update({p: EndZones(m, *p) for p in pairs})
+        for ez in ezs.values():
+            ez.update(dt, m.temperatures_K()[0])
+
+    def on_step(k, m, _):
         for p, ez in ezs.items():
             out[p].append(np.asarray(ez.tip()[0]))
+    r = simulate_rom(sc, scenes.lock_and_unload(), ramp=True, time_substeps=N_SUB,
+                     on_substep=on_substep, on_step=on_step)
+    if not r.converged:
+        raise RuntimeError(f"{case}: ROM did not converge: {r.message}")
     return sc, out
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--smp-law", default="svk", choices=("svk", "neo_hookean"))
+    ap.add_argument("--smp-law", default="svk", choices=R.STRAIN_LAWS)
     ap.add_argument("--out", default=None,
-                    help="default experiments/results/end_zone_fit_<smp law>.json")
+                    help="default experiments/results/end_zone_fit[_<smp law>].json")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     R.set_smp_law(args.smp_law)
@@ -93,7 +92,7 @@ def main(argv=None):
     best = min(pairs, key=lambda p: max(errs[p]))
     print(f"best ({args.smp_law}): BETA_TOP {best[0]:g}, BETA_BASE {best[1]:g}, largest error "
           f"{100 * max(errs[best]):.1f} %")
-    out = Path(args.out or f"experiments/results/end_zone_fit_{args.smp_law}.json")
+    out = Path(args.out or R.results_path("end_zone_fit"))
     out.write_text(json.dumps(dict(
         command=f"python -m experiments.end_zone_fit --smp-law {args.smp_law}",
         columns=COLUMNS, states=list(STATES.values()), n_sub=N_SUB,

@@ -14,7 +14,7 @@ from .model import RomModel
 
 def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per_unit: int = 2,
                  equilibrium: bool = True, time_substeps: int = 12, ramp: bool = False,
-                 end_zones: bool = False, on_step=None, **options) -> Result:
+                 end_zones: bool = False, on_step=None, on_substep=None, **options) -> Result:
     """Step ``scene`` through ``protocol`` (None: Table 1) with one ``RomModel`` copy.
 
     ``equilibrium=True`` (default, the paper's quasi-static reading): the gel is at
@@ -32,7 +32,8 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
     frame. Stops at the first step that fails to converge (``converged=False``).
     ``on_step(k, model, end_zones)``, if given, is called after each converged protocol
     step k with the live model and end-zone object (None without end zones): for
-    diagnostics that read state the Result does not carry.
+    diagnostics that read state the Result does not carry; ``on_substep(model, dt)``
+    after each converged sub-step of dt seconds (e.g. to drive further ``EndZones``).
     """
     protocol = table1() if protocol is None else protocol
     if not isinstance(protocol, Protocol):
@@ -77,6 +78,8 @@ def simulate_rom(scene: Scene, protocol: Protocol | None = None, *, elements_per
             status = model.step(pH_s, T_s, dt_s, F_s)
             if ez is not None and status.converged[0]:
                 ez.update(dt_s, model.temperatures_K()[0])
+            if on_substep is not None and status.converged[0]:
+                on_substep(model, dt_s)
             its += int(status.iterations[0])
             subs += int(status.substeps[0])
             if not status.converged[0]:
