@@ -100,9 +100,9 @@ def row_shifts(cells, sigma=SIGMA, nu_core=NU_CORE, D=20.0):
     cap = []
     orig = wm._poisson_offsets
 
-    def hook(X, U, Q, qcell, loops, dN, w, Dm):
+    def hook(X, U, Q, qcell, loops, dN, w, Dm, *law):
         cap.append((X, U.reshape(-1, 2).copy(), Q, qcell, loops, orig(X, U, Q, qcell, loops,
-                                                                      dN, w, Dm)))
+                                                                      dN, w, Dm, *law)))
         return cap[-1][-1]
     wm._poisson_offsets = hook
     try:

@@ -355,10 +355,21 @@ def _q4_grads(X, Q):
     return np.einsum("mgab,gbn->mgan", Ji, dNr), det
 
 
+def _plane_F(U, Q, dN):
+    """Deformation gradient (m, g, 2, 2) at every Gauss point of every quad."""
+    return np.einsum("mnk,mgan->mgka", U[Q], dN) + np.eye(2)
+
+
+def _plane_lnj(U, Q, dN):
+    """ln det F at every Gauss point (the NH wall's in-plane area change)."""
+    F = _plane_F(U, Q, dN)
+    return np.log(F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0])
+
+
 def _svk_stress(U, Q, dN, Dm):
     """Per Gauss point of every quad: deformation gradient F, Green-Lagrange strain and
     plane-strain SVK PK2 stress (E = 1) in Voigt form (xx, yy, 2xy / xy)."""
-    F = np.einsum("mnk,mgan->mgka", U[Q], dN) + np.eye(2)
+    F = _plane_F(U, Q, dN)
     E = 0.5 * (np.einsum("mgki,mgkj->mgij", F, F) - np.eye(2))
     Ev = np.stack([E[..., 0, 0], E[..., 1, 1], 2.0 * E[..., 0, 1]], -1)
     return F, Ev, Ev @ Dm.T
@@ -398,11 +409,10 @@ def _svk_plane(U, Q, dN, w, Dm, want_K):
 def _nh_plane(U, Q, dN, w, nu, want_K, parts=False):
     """Plane-strain compressible neo-Hookean (E = 1) of the in-plane field F' (``_wall_law``:
     W_dev = mu/2 (tr C' - 2 - 2 ln j'), W_vol = l/2 (ln j')^2): element energies, forces,
-    tangents like ``_svk_plane``; ``parts``: also the element (W_dev, W_vol) and per Gauss
-    point ln j' (the wall's axial stress from its in-plane field is l ln j' / lam^2)."""
+    tangents like ``_svk_plane``; ``parts``: also the element (W_dev, W_vol)."""
     lm = nu / ((1 + nu) * (1 - 2 * nu))
     mu = 0.5 / (1 + nu)
-    F = np.einsum("mnk,mgan->mgka", U[Q], dN) + np.eye(2)
+    F = _plane_F(U, Q, dN)
     C = np.einsum("mgki,mgkj->mgij", F, F)
     j = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
     if np.any(j <= 0.0):
@@ -419,7 +429,7 @@ def _nh_plane(U, Q, dN, w, nu, want_K, parts=False):
     W = np.einsum("mg,mg->m", Wd + Wv, w)
     S = mu * (np.eye(2) - Ci) + (lm * lnj)[..., None, None] * Ci
     Sv = np.stack([S[..., 0, 0], S[..., 1, 1], S[..., 0, 1]], -1)
-    extra = ((np.einsum("mg,mg->m", Wd, w), np.einsum("mg,mg->m", Wv, w), lnj),) if parts else ()
+    extra = ((np.einsum("mg,mg->m", Wd, w), np.einsum("mg,mg->m", Wv, w)),) if parts else ()
     Dm = None
     if want_K:
         Dm = np.empty(F.shape[:2] + (3, 3))
@@ -454,7 +464,7 @@ def _polygon_centroid(P):
     return np.array([((x + xn) * c).sum() / a, ((y + yn) * c).sum() / a])
 
 
-def _poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm, law="svk", nu=None):
+def _poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm, law="svk"):
     """Per cell (Lh, 2): centroid of the in-plane stress sum S_xx + S_yy over the cell's
     wall (reference-area weighted, deformed positions) minus the deformed hole centroid.
     The wall's Poisson axial stress is nu (S_xx + S_yy): this is where its force acts
@@ -465,7 +475,7 @@ def _poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm, law="svk", nu=None):
         Sv = _svk_stress(U.reshape(n, 2), Q, dN, Dm)[2]
         ss = ((Sv[..., 0] + Sv[..., 1]) * w).sum(1)
     else:
-        ss = (_nh_plane(U.reshape(n, 2), Q, dN, w, nu, False, parts=True)[3][2] * w).sum(1)
+        ss = (_plane_lnj(U.reshape(n, 2), Q, dN) * w).sum(1)
     x = X + U.reshape(n, 2)
     xc = x[Q].mean(1)
     out = np.zeros((len(loops), 2))
@@ -550,7 +560,7 @@ def nonlinear_energy(cells, D, outer, nu, s_values, N=N_CIRC_NL, n_r=N_RAD_NL,
         if moments is not None:
             moments.append(_moments(X, Q, qcell, U.reshape(n, 2), D, outer, nh)[:3])
         if poisson is not None:
-            poisson.append(_poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm, law, nu))
+            poisson.append(_poisson_offsets(X, U, Q, qcell, loops, dN, w, Dm, law))
     return out
 
 
