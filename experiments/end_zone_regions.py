@@ -139,16 +139,14 @@ def analyse(name, scene, mesh_size_mm):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--smp-law", default="svk", choices=("svk", "neo_hookean"))
+    ap.add_argument("--smp-law", default="svk", choices=R.STRAIN_LAWS)
     ap.add_argument("--out", default=None,
                     help="default experiments/results/end_zone_regions[_<smp law>].json")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     R.set_smp_law(args.smp_law)
     blocks = BLOCKS if args.smp_law == "svk" else BLOCKS_NH
-    if args.out is None:
-        args.out = ("experiments/results/end_zone_regions.json" if args.smp_law == "svk" else
-                    f"experiments/results/end_zone_regions_{args.smp_law}.json")
+    args.out = args.out or R.results_path("end_zone_regions")
     cases = [(f"B1x4 d{d:g}", scenes.bending_block(1, 4, 0.0, d0_mm=d, gel=R.GEL, smp=R.SMP),
               SINGLE_MESH) for d in SINGLE_D]
     cases += [(k, R.make_scene(k), h) for k, h in blocks]

@@ -56,6 +56,7 @@ import numpy as np
 
 from solver import scenes
 from solver.materials import fig3a_validation
+from solver.materials.smp_params import STRAIN_LAWS
 from solver.result import tip_angle_deg
 from solver.scenes import Protocol, Step
 
@@ -527,11 +528,15 @@ def errors(scene, rom, fem, which):
                 tip_err_L=float(np.linalg.norm(t_r - t_f) / scene.length_mm))
 
 
+def results_path(stem, law=None):
+    """experiments/results/<stem>.json of the SMP law ``law`` (default: the run's), with
+    a "_<law>" suffix for any law but the default "svk"."""
+    law = SMP_LAW if law is None else law
+    return Path(f"experiments/results/{stem}{'' if law == 'svk' else '_' + law}.json")
+
+
 def fem_cache_path(args):
-    if args.fem_cache:
-        return Path(args.fem_cache)
-    tail = "" if SMP_LAW == "svk" else f"_{SMP_LAW}"
-    return Path(f"experiments/results/rom_vs_fem_fem_cache{tail}.json")
+    return Path(args.fem_cache) if args.fem_cache else results_path("rom_vs_fem_fem_cache")
 
 
 def load_cache(path):
@@ -544,7 +549,7 @@ def set_smp_law(law):
     """Run the family with the SMP's finite-strain form ``law`` (``SMPParams.
     strain_law``): sets the module's SMP (the preset name for its default "svk")."""
     global SMP, SMP_LAW
-    from solver.materials.smp_params import STRAIN_LAWS, get_smp_preset
+    from solver.materials.smp_params import get_smp_preset
     if law not in STRAIN_LAWS:
         raise ValueError(f"smp_law={law!r} is not one of {list(STRAIN_LAWS)}")
     SMP_LAW = law
@@ -814,7 +819,7 @@ def main(argv=None):
     ap.add_argument("--meshes", nargs="*", type=float, default=None)
     ap.add_argument("--fem-cache", default=None,
                     help="default experiments/results/rom_vs_fem_fem_cache[_<smp law>].json")
-    ap.add_argument("--smp-law", default="svk", choices=("svk", "neo_hookean"),
+    ap.add_argument("--smp-law", default="svk", choices=STRAIN_LAWS,
                     help="the SMP's finite-strain form in both models (SMPParams.strain_law)")
     ap.add_argument("--fem-time-split", type=int, default=4)
     ap.add_argument("--fem-only", action="store_true", help="run/cache the FEM cases only")
@@ -830,9 +835,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     set_smp_law(args.smp_law)
-    if args.out is None:
-        args.out = ("experiments/results/rom_vs_fem.json" if SMP_LAW == "svk" else
-                    f"experiments/results/rom_vs_fem_{SMP_LAW}.json")
+    args.out = args.out or results_path("rom_vs_fem")
     if args.write_reference and SMP_LAW != "svk":
         ap.error("--write-reference writes the test reference of the default law (svk)")
     cases = args.cases or list(QUICK_CASES if args.quick else CASES)
@@ -909,7 +912,7 @@ def main(argv=None):
 def nh_reference(pmeshes):
     """The section-law references of the neo-Hookean SMP law (its FEM cache, from
     ``--smp-law neo_hookean``): periodic column and long blocks; None if not run."""
-    p = Path("experiments/results/rom_vs_fem_fem_cache_neo_hookean.json")
+    p = results_path("rom_vs_fem_fem_cache", "neo_hookean")
     if not p.exists():
         return None
     c = json.loads(p.read_text())

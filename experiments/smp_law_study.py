@@ -39,9 +39,8 @@ from experiments import rom_vs_fem as R
 from solver import scenes
 from solver.fem import solver as fem_solver
 from solver.materials.smp import SMPLaw
-from solver.materials.smp_params import get_smp_preset
+from solver.materials.smp_params import STRAIN_LAWS, get_smp_preset
 
-LAWS = ("svk", "neo_hookean")
 CASE = "B2x2"
 #: (label, mesh size mm, division counts); the 3 mm defaults: 24 around, 1 gel and 1
 #: wall element radially, 4 per layer
@@ -60,7 +59,7 @@ def confined_compression(stretches=(0.9, 0.8, 0.7, 1 / math.sqrt(3), 0.5, 0.4, 0
     F = np.zeros((lam.size, 3, 3))
     F[:, 0, 0], F[:, 1, 1], F[:, 2, 2] = lam, 1.0, 1.0
     out = {"stretch": lam.tolist()}
-    for law in LAWS:
+    for law in STRAIN_LAWS:
         L = SMPLaw(get_smp_preset(R.SMP).with_(strain_law=law))
         S = L.pk2(F, *L.initial_state(lam.size), 1e12, 360.0)[0]
         out[law] = (lam * S[:, 0]).tolist()
@@ -110,13 +109,13 @@ def main(argv=None):
     cc = confined_compression()
     print("confined compression, nominal stress (MPa, relaxed liu SMP):")
     print("  stretch " + " ".join(f"{x:7.3f}" for x in cc["stretch"]))
-    for law in LAWS:
+    for law in STRAIN_LAWS:
         print(f"  {law:7s} " + " ".join(f"{x:7.3f}" for x in cc[law]))
     runs = []
     for label, h, counts in VARIANTS:
         if args.quick and label not in QUICK:
             continue
-        for law in LAWS:
+        for law in STRAIN_LAWS:
             r = fem_variant(law, h, counts)
             r["mesh"] = label
             runs.append(r)
@@ -129,8 +128,8 @@ def main(argv=None):
                        f"J {c.get('J_min', float('nan')):.2g}")
             print(f"{CASE} {label:20s} {law:11s} {msg}", flush=True)
     summary = {}
-    for law, fn in (("svk", "rom_vs_fem.json"), ("neo_hookean", "rom_vs_fem_neo_hookean.json")):
-        p = Path("experiments/results") / fn
+    for law in STRAIN_LAWS:
+        p = R.results_path("rom_vs_fem", law)
         if p.exists():
             tab = json.loads(p.read_text())
             summary[law] = {c: {w: dict(fem=e["rom"]["compliant"][w]["angle_fem"],
@@ -144,7 +143,7 @@ def main(argv=None):
               "(error %) after Table 1 | after unloading")
         for c in summary.get("svk", summary.get("neo_hookean", {})):
             line = f"  {c:8s}"
-            for law in LAWS:
+            for law in STRAIN_LAWS:
                 e = summary.get(law, {}).get(c)
                 if e is None:
                     continue
