@@ -165,11 +165,19 @@ def test_bending_stiffness_ratio_glassy_over_rubbery(st):
                              f"{100 * err:.2f} %")
 
 
-def _nh_smp():
-    """The reference's SMP with its neo-Hookean finite-strain form (REF["neo_hookean"])."""
+def _smp(law):
+    """The reference's SMP with the finite-strain form ``law``: the default "svk" (the
+    reference's own), or the one of its section-law block REF["neo_hookean"]."""
+    if law == "svk":
+        return REF["smp"]
     from solver.materials.smp_params import get_smp_preset
     nh = _ref("neo_hookean")
     return get_smp_preset(nh["smp"]["preset"]).with_(strain_law=nh["smp"]["strain_law"])
+
+
+def _section_ref(law, key):
+    """A section-law reference ("periodic_column", "long_block") of the SMP law ``law``."""
+    return _ref(key) if law == "svk" else _ref("neo_hookean")[key]
 
 
 def _column_strain(d_mm, pH, T_K, smp=None):
@@ -188,10 +196,9 @@ def test_long_column_strain_matches_periodic_fem(law):
     """Section law alone (no end effects): the ROM's homogeneous column against the FEM's
     periodic cell (generalized plane strain), relaxed at pH 8 and 360 K, with either
     finite-strain form of the SMP law (the two differ by ~20 % here)."""
-    per = _ref("periodic_column") if law == "svk" else _ref("neo_hookean")["periodic_column"]
+    per = _section_ref(law, "periodic_column")
     fine = min(per, key=lambda r: r["mesh_size_mm"])
-    strain = _column_strain(fine["d_mm"], fine["pH"], fine["T_K"],
-                            None if law == "svk" else _nh_smp())
+    strain = _column_strain(fine["d_mm"], fine["pH"], fine["T_K"], _smp(law))
     spread = max(r["strain"] for r in per) - min(r["strain"] for r in per)
     assert abs(strain - fine["strain"]) < 0.01 * fine["strain"] + spread, (strain, per)
 
@@ -234,8 +241,8 @@ def test_interior_rotation_matches_long_block_fem(law):
     sections in the middle of a long 2 x 16 block (16 / 17 mm cores, pH 8, 360 K) from
     the FEM (finest mesh, corrected to 1.5 mm by the rollers cell's mesh trend) against
     the ROM's interior rotation, with either finite-strain form of the SMP law."""
-    lb = _ref("long_block") if law == "svk" else _ref("neo_hookean")["long_block"]
-    rom = _interior_rotation(smp=None if law == "svk" else _nh_smp())
+    lb = _section_ref(law, "long_block")
+    rom = _interior_rotation(smp=_smp(law))
     fem = lb["rot_deg_per_layer_estimate"]
     assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem)
 
@@ -256,13 +263,11 @@ def test_curling_interior_rotation_matches_long_column_fem(law):
     """The same for a long curling column (asymmetric frustum cores, turning toward -y):
     the ROM (4 elements per unit, chords of the middle units) against the FEM's finest
     long-column run."""
-    lb = _ref("long_block") if law == "svk" else _ref("neo_hookean")["long_block"]
-    runs = lb["curl_runs"]
+    runs = _section_ref(law, "long_block")["curl_runs"]
     assert runs, f"no long curling-column runs in {REF_PATH}: regenerate with {REGEN}"
     from solver.rom import RomModel
     fine = min(runs, key=lambda r: r["mesh_size_mm"])
-    sc = scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL,
-                              smp=REF["smp"] if law == "svk" else _nh_smp())
+    sc = scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL, smp=_smp(law))
     m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
     # the FEM run's own load history: Table 1's steps 1-6 (1 h each, pH 3 ... 8) as 4
     # sub-ramps each (``experiments.rom_vs_fem.long_curl_interior_fem``'s time_split)
