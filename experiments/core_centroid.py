@@ -1,6 +1,6 @@
 """Where a core's axial forces act in a non-affinely deformed cell: row solve against FEM.
 
-Run:  python -m experiments.core_centroid [--mesh 2.0] [--out FILE.json]
+Run:  python -m experiments.core_centroid [--mesh 2.0] [--bent [--bent-mesh 2.5]] [--out FILE.json]
 
 Diagnostic of the curling interior's miss (issue 4: the ROM's long curling column and
 eccentric column turn 6 % less than the FEM's). The ROM's compliant law places each
@@ -27,6 +27,20 @@ Measured (2 mm), core material - wall, row / FEM: eccentric +0.021 / +0.007, row
 row cells -0.035 / -0.040 and +0.315 / +0.059. So the row predicts the unequal row's
 material shifts but not the eccentric cell's (neither model bends here), and its
 Poisson-force centroid is far off for the larger core and for the eccentric one.
+
+``--bent`` (~4 min): the same in the bent interiors the accuracy tests measure (the
+eccentric column and the 2 x 16 block after Table 1's actuation, 24 ramps, middle layer's
+middle 40 %), against the ROM's middle element on the same history: the Poisson force's
+centroid minus the gel's deformed area centroid, and the Poisson force over the gel's own
+axial force. Measured (FEM 2.5 mm / ROM): eccentric -0.132 / -0.185 mm, ratio -0.413 /
+-0.294; 2 x 16 cells -0.046 / +0.036 mm and +0.329 / +0.118 mm, ratios -0.432 / -0.306
+and -0.404 / -0.289. Bending moves the FEM's Poisson force (rollers: ~0 off the core),
+and the FEM's wall carries ~40 % more of the core's force as Poisson force: the two
+errors nearly cancel in the eccentric column's Poisson moment (ratio x offset -0.055 /
+-0.054) but not in the unequal row (the cells' difference +0.153 / +0.023). The row
+solve's straight, pressure-loaded hole is not the bent section's mechanism; a
+cross-section analysis of the bent cell (generalized plane strain with the axial strain
+gradient, the gel a solid) would be.
 """
 from __future__ import annotations
 
@@ -43,6 +57,7 @@ import scipy.sparse.linalg as spl
 from experiments import rom_vs_fem as R
 from experiments.eccentric_column import column
 from solver import scenes
+from solver.materials.smp_params import get_smp_preset
 from solver.rom import wall_modes as wm
 
 SIGMA = 0.25
@@ -201,13 +216,111 @@ def fem_shifts(name, mesh_size_mm):
     return out
 
 
+def _bent_scene(name):
+    """(long column of the cell set, its bending axis): what the interior tests bend."""
+    if name == "eccentric":
+        d, _, oy = CELLS[name][0]
+        return column(d_mm=d, offset_mm=oy), 1
+    return scenes.bending_block(2, 16, 1.0, gel=R.GEL, smp=R.SMP), 0
+
+
+def bent_fem_offsets(name, mesh_size_mm, time_split=4):
+    """In the bent long column (Table 1's actuation, pH 8 at 360 K, ``time_split``
+    sub-ramps per step), per cell of the middle layer (its middle 40 % of height):
+    the centroid of the wall's Poisson force nu (s_xx + s_yy) and of the gel's axial
+    force, each minus the gel's deformed area centroid (mm, along the bending axis)."""
+    from solver.fem.simulate import build_solver, scene_mesh
+    sc, ax = _bent_scene(name)
+    proto = R.split_protocol(R.Protocol(scenes.table1().steps[:6]), time_split, sc.ref_pH)
+    mesh = scene_mesh(sc, mesh_size_mm)
+    nz, zc = sc.n_zones, sc.zone_of_cell()
+    sol = build_solver(sc, mesh, T0_K=proto.steps[0].T_per_zone(nz)[zc][mesh.cell_index])
+    for st in proto.steps:
+        r = sol.solve_step(pH_cell=st.pH_per_zone(nz)[zc], T_cell=st.T_per_zone(nz)[zc],
+                           dt=st.duration_s, loads=np.zeros((mesh.n_nodes, 3)), max_cuts=12)
+        if not r.converged:
+            raise RuntimeError(r.message)
+    X, x = mesh.nodes, sol.deformed_nodes()
+    sig = sol.element_fields()["cauchy"]
+    H, j = sc.h_mm, sc.Lv // 2
+    layer = np.array([c.layer for c in sc.cells])[mesh.cell_index]
+    col = np.array([c.column for c in sc.cells])[mesh.cell_index]
+    zl = X[mesh.hexes].mean(1)[:, 2] - j * H
+    mid = (layer == j) & (zl > 0.3 * H) & (zl < 0.7 * H)
+    xc = x[mesh.hexes].mean(1)[:, ax]
+    V = _hexvol(x[mesh.hexes])
+    gel = mesh.region == 0
+    nu = get_smp_preset(sc.smp).nu
+    out = []
+    for i in range(sc.Lh):
+        g, w = mid & gel & (col == i), mid & ~gel & (col == i)
+        xg = (V[g] * xc[g]).sum() / V[g].sum()
+        fp = nu * (sig[w, 0, 0] + sig[w, 1, 1]) * V[w]
+        fg = sig[g, 2, 2] * V[g]
+        out.append(dict(poisson=float((fp * xc[w]).sum() / fp.sum() - xg),
+                        gel_force=float((fg * xc[g]).sum() / fg.sum() - xg),
+                        poisson_over_gel_force=float(fp.sum() / fg.sum())))
+    return out
+
+
+def bent_rom_offsets(name, time_split=4):
+    """The ROM's Poisson-force offset tau (d1 sigma + d2 sigma^2) (``_cell_law``,
+    "Poisson force") per cell of the same column's middle element, same history."""
+    from solver.rom import RomModel
+    from solver.rom._cell_law import gel_cell_point
+    from solver.rom._planar import OP_TABLE
+    from solver.rom._section import cell_gel_weights
+    from solver.rom._wall_law import LAWS, free_tau
+    sc, ax = _bent_scene(name)
+    m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=2)
+    for p in np.linspace(sc.ref_pH, 8.0, 6 * time_split + 1)[1:]:
+        m.step(float(p), 360.0, 3600.0 / time_split)
+    s, g = m.sec, m.sec.n_el // 2
+    gi0, gw, gxH = np.zeros(len(sc.cells), np.int64), np.zeros((len(sc.cells), 4)), np.zeros(len(sc.cells))
+    cell_gel_weights(np.full(len(sc.cells), 8.0), m.gp, m.PI.shape[0], gi0, gw, gxH)
+    # offsets along the kernel's x (8, 9) or y (10, 11); a planar kernel's x is the
+    # bending axis (the scene's y for a yz scene)
+    k = 10 if (m.kernel != "planar" and ax == 1) else 8
+    out, seen = [], set()
+    for p in range(s.pt_off[g], s.pt_off[g + 1]):
+        if s.pt_wg[p] == 0.0 or s.pt_cell[p] in seen:
+            continue
+        seen.add(s.pt_cell[p])
+        sl, lam = m._cq[0, p, 1], m._cq[0, p, 2]
+        tau = free_tau(lam, m.smp.nu, LAWS[m.smp.strain_law])
+        sg = sl / tau
+        # the core's force split (``gel_cell_point``, wall relaxed): W'_lam the gel's
+        # own axial stress, Pi_lam - W'_lam the wall's Poisson force booked on the core
+        c = s.pt_cell[p]
+        r = gel_cell_point(lam, sl, m.pt_cc[p, 0], m.pt_cc[p, 1], m.pt_cc[p, 2], m.pt_cc[p, 3],
+                           m.smp.E_inf_MPa, 0.0, m.gp, gi0[c], gw[c, 0], gw[c, 1], gw[c, 2],
+                           gw[c, 3], m.PI, m.PIv, m.opts[OP_TABLE] != 0.0, gxH[c], m.smp.nu,
+                           int(m.pt_cc[p, 12]), m.pt_cc[p, 13:20].copy())
+        out.append(dict(poisson=float(tau * sg * (m.pt_cc[p, k] + m.pt_cc[p, k + 1] * sg)),
+                        hole_strain=float(sg), poisson_over_gel_force=float((r[3] - r[7]) / r[7])))
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mesh", type=float, default=2.0)
+    ap.add_argument("--bent", action="store_true",
+                    help="also the bent long columns' middle layers (FEM ~1-3 min each)")
+    ap.add_argument("--bent-mesh", type=float, default=2.5)
     ap.add_argument("--out", default=None)
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     res = {}
+    if args.bent:
+        for name in CELLS:
+            f, r = bent_fem_offsets(name, args.bent_mesh), bent_rom_offsets(name)
+            res[f"{name}_bent"] = dict(fem=f, rom=r)
+            for i, (fi, ri) in enumerate(zip(f, r)):
+                print(f"{name:9s} bent, cell {i}: Poisson force - gel area centroid: FEM "
+                      f"{fi['poisson']:+.4f} (gel force {fi['gel_force']:+.4f}, Poisson / gel "
+                      f"force {fi['poisson_over_gel_force']:+.3f}) ROM {ri['poisson']:+.4f} mm "
+                      f"(Poisson / gel force {ri['poisson_over_gel_force']:+.3f}, hole strain "
+                      f"{ri['hole_strain']:.3f})", flush=True)
     for name, cells in CELLS.items():
         row, fem = row_shifts(cells), fem_shifts(name, args.mesh)
         res[name] = dict(row=row, fem=fem)
@@ -219,8 +332,9 @@ def main(argv=None):
           f"FEM {args.mesh:g} mm)")
     if args.out:
         Path(args.out).write_text(json.dumps(dict(
-            command="python -m experiments.core_centroid", sigma=SIGMA, nu_core=NU_CORE,
-            eps=EPS, mesh_mm=args.mesh, cells=res), indent=1))
+            command="python -m experiments.core_centroid" + (" --bent" if args.bent else ""),
+            sigma=SIGMA, nu_core=NU_CORE, eps=EPS, mesh_mm=args.mesh,
+            bent_mesh_mm=args.bent_mesh if args.bent else None, cells=res), indent=1))
 
 
 if __name__ == "__main__":

@@ -369,7 +369,8 @@ def long_curl_interior_fem(mesh_size_mm, Lv=16, xi_d=1.0, time_split=4):
                                    xi_d=xi_d)
 
 
-def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4, xi_d=None):
+def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4, xi_d=None,
+                            guard_layers=0):
     """Interior of a long bending block (the section law without end effects): the
     block ``bending_block(Lh, Lv, xi_t)`` through Table 1's actuation (steps 1-6, pH 8
     at 360 K, ``time_split`` sub-ramps per step), then, over the middle layers
@@ -384,21 +385,46 @@ def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4, x
     * lateral_slope: the sections' area-weighted least-squares slope dx/dX."""
     sc = (scenes.bending_block(Lh, Lv, xi_t, gel=GEL, smp=SMP) if xi_d is None else
           scenes.curling_block(Lv, xi_d, Lh=Lh, xi_t_mm=xi_t, gel=GEL, smp=SMP))
-    out = interior_fem(sc, mesh_size_mm, time_split)
+    out = interior_fem(sc, mesh_size_mm, time_split, guard_layers)
     out.update(Lh=Lh, Lv=Lv, xi_t=xi_t, xi_d=xi_d)
     return out
 
 
-def interior_fem(sc, mesh_size_mm, time_split=4):
+def guarded_solver(sc, mesh, T0_K, guard_layers):
+    """``build_solver`` with the walls of the top ``guard_layers`` layers on the
+    neo-Hookean form of the SMP law (region 2). A measuring device for the interior of
+    a long svk block: refined meshes of two-column svk blocks fail at the free top
+    (the shared wall's top elements collapse, ``smp_law_study``), and the middle layers
+    do not feel the guard (2 x 16 at 3 mm: 0.33281 deg/layer guarded, 0.33280 not)."""
+    import dataclasses
+    from solver.fem.materials import GelAdapter, SMPAdapter
+    from solver.fem.solver import FEMSolver
+    from solver.materials.smp_params import get_smp_preset
+    layer = np.array([c.layer for c in sc.cells])[mesh.cell_index]
+    region = np.asarray(mesh.region).copy()
+    region[(region == 1) & (layer >= sc.Lv - guard_layers)] = 2
+    mesh = dataclasses.replace(mesh, region=region)
+    smp = get_smp_preset(sc.smp)
+    mats = {0: GelAdapter(sc.gel, ref_pH=sc.ref_pH), 1: SMPAdapter.from_params(smp)}
+    if (region == 2).any():
+        mats[2] = SMPAdapter.from_params(smp.with_(strain_law="neo_hookean"))
+    sol = FEMSolver.from_mesh(mesh, mats, T0=T0_K)
+    sol.add_dirichlet("base", mesh.bottom)
+    return sol
+
+
+def interior_fem(sc, mesh_size_mm, time_split=4, guard_layers=0, counts=None):
     """``interior_metrics`` of any long block ``sc`` after Table 1's actuation (steps 1-6,
-    ``time_split`` sub-ramps each), with the run's size and time."""
+    ``time_split`` sub-ramps each), with the run's size and time; ``guard_layers``
+    (``guarded_solver``) and division ``counts`` (``fem_run``) as given."""
     from solver.fem.simulate import build_solver, scene_mesh
     t0 = time.perf_counter()
     proto = split_protocol(Protocol(scenes.table1().steps[:6]), time_split, sc.ref_pH)
-    mesh = scene_mesh(sc, mesh_size_mm)
+    mesh = scene_mesh(sc, mesh_size_mm, **(counts or {}))
     nz, zc = sc.n_zones, sc.zone_of_cell()
     T0 = proto.steps[0].T_per_zone(nz)[zc][mesh.cell_index]
-    sol = build_solver(sc, mesh, T0_K=T0)
+    sol = (guarded_solver(sc, mesh, T0, guard_layers) if guard_layers else
+           build_solver(sc, mesh, T0_K=T0))
     for st in proto.steps:
         s = sol.solve_step(pH_cell=st.pH_per_zone(nz)[zc], T_cell=st.T_per_zone(nz)[zc],
                            dt=st.duration_s, loads=np.zeros((mesh.n_nodes, 3)), max_cuts=12)
@@ -406,7 +432,7 @@ def interior_fem(sc, mesh_size_mm, time_split=4):
             return dict(converged=False, message=s.message, mesh_size_mm=mesh_size_mm)
     out = interior_metrics(sc, mesh, sol.deformed_nodes())
     out.update(converged=True, mesh_size_mm=mesh_size_mm, n_dofs=3 * mesh.n_nodes,
-               wall_time_s=time.perf_counter() - t0)
+               wall_time_s=time.perf_counter() - t0, guard_layers=guard_layers)
     return out
 
 
