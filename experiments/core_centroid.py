@@ -247,19 +247,28 @@ def bent_fem_offsets(name, mesh_size_mm, time_split=4):
     col = np.array([c.column for c in sc.cells])[mesh.cell_index]
     zl = X[mesh.hexes].mean(1)[:, 2] - j * H
     mid = (layer == j) & (zl > 0.3 * H) & (zl < 0.7 * H)
-    xc = x[mesh.hexes].mean(1)[:, ax]
-    V = _hexvol(x[mesh.hexes])
+    xc, Xc = x[mesh.hexes].mean(1)[:, ax], X[mesh.hexes].mean(1)[:, ax]
+    V, V0 = _hexvol(x[mesh.hexes]), _hexvol(X[mesh.hexes])
     gel = mesh.region == 0
     nu = get_smp_preset(sc.smp).nu
+    # the layer's lateral stretch: least-squares slope of deformed on reference position
+    w0 = V0 * mid
+    C, c = (w0 * Xc).sum() / w0.sum(), (w0 * xc).sum() / w0.sum()
+    mu = (w0 * (Xc - C) * (xc - c)).sum() / (w0 * (Xc - C) ** 2).sum()
     out = []
     for i in range(sc.Lh):
         g, w = mid & gel & (col == i), mid & ~gel & (col == i)
         xg = (V[g] * xc[g]).sum() / V[g].sum()
         fp = nu * (sig[w, 0, 0] + sig[w, 1, 1]) * V[w]
         fg = sig[g, 2, 2] * V[g]
+        # the gel's material centroid beyond the affine image mu X, relative to the wall's
+        dX = (V0[g] * Xc[g]).sum() / V0[g].sum() - (V0[w] * Xc[w]).sum() / V0[w].sum()
+        dx = (V0[g] * xc[g]).sum() / V0[g].sum() - (V0[w] * xc[w]).sum() / V0[w].sum()
         out.append(dict(poisson=float((fp * xc[w]).sum() / fp.sum() - xg),
                         gel_force=float((fg * xc[g]).sum() / fg.sum() - xg),
-                        poisson_over_gel_force=float(fp.sum() / fg.sum())))
+                        poisson_over_gel_force=float(fp.sum() / fg.sum()),
+                        gel_minus_wall_ref=float(dX), gel_minus_wall=float(dx),
+                        material_shift=float(dx - mu * dX), lateral_stretch=float(mu)))
     return out
 
 
@@ -320,7 +329,10 @@ def main(argv=None):
                       f"{fi['poisson']:+.4f} (gel force {fi['gel_force']:+.4f}, Poisson / gel "
                       f"force {fi['poisson_over_gel_force']:+.3f}) ROM {ri['poisson']:+.4f} mm "
                       f"(Poisson / gel force {ri['poisson_over_gel_force']:+.3f}, hole strain "
-                      f"{ri['hole_strain']:.3f})", flush=True)
+                      f"{ri['hole_strain']:.3f}); gel - wall material centroid {fi['gel_minus_wall']:+.4f} "
+                      f"(reference {fi['gel_minus_wall_ref']:+.4f}, lateral stretch "
+                      f"{fi['lateral_stretch']:.4f}: shift beyond it {fi['material_shift']:+.4f})",
+                      flush=True)
     for name, cells in CELLS.items():
         row, fem = row_shifts(cells), fem_shifts(name, args.mesh)
         res[name] = dict(row=row, fem=fem)

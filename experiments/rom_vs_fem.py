@@ -101,6 +101,12 @@ QUICK_CASES = ("B1x2", "B2x2", "B2x4", "C1x4d1")
 #: meshes of the long 2 x 16 block whose interior measures the section law
 #: (``long_block_interior_fem``; the block converges at 3.0 mm and coarser)
 LONG_MESHES = (3.5, 3.0)
+#: ... and on finer meshes with a one-layer neo-Hookean guard at the top (``guarded_solver``:
+#: the unguarded block fails below 3 mm at its free top; 1.5 mm: ~300k DOFs, ~20 min)
+LONG_GUARD_MESHES = (3.0, 2.5, 2.0, 1.5)
+#: ... and the curling column's finest, guarded too (1.25 mm: 195k DOFs, 785 s; at 2.5 mm
+#: the guard moves its interior from 0.4717745 to 0.4717743 deg/layer)
+LONG_CURL_GUARD_MESHES = (1.25,)
 #: ... and of the long curling column (``long_curl_interior_fem``; 1.5 mm: 122k DOFs,
 #: 336 s, 1.7 GB: 0.4718 / 0.4886 / 0.4956 deg/layer at 2.5 / 2 / 1.5 mm)
 LONG_CURL_MESHES = (2.5, 2.0, 1.5)
@@ -362,11 +368,11 @@ def periodic_block_rom(Lh=2, xi_t=1.0, pH=8.0, T_K=360.0, law="compliant"):
                 strain=float(seg[8] / m.sec.Le - 1.0))
 
 
-def long_curl_interior_fem(mesh_size_mm, Lv=16, xi_d=1.0, time_split=4):
+def long_curl_interior_fem(mesh_size_mm, Lv=16, xi_d=1.0, time_split=4, guard_layers=0):
     """``long_block_interior_fem`` of a long curling column (``curling_block(Lv, xi_d,
     Lh=1)``): the sections turn about x (toward -y); the measures are in y."""
     return long_block_interior_fem(mesh_size_mm, Lh=1, Lv=Lv, xi_t=0.0, time_split=time_split,
-                                   xi_d=xi_d)
+                                   xi_d=xi_d, guard_layers=guard_layers)
 
 
 def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4, xi_d=None,
@@ -765,13 +771,43 @@ def print_tables(tab):
                   f"{f(S['face_ratio_err'])} %)")
 
 
+def interior_corrected(tab, cache):
+    """Estimate (not a test reference): each two-column bending case's ROM error
+    against its FEM reference with the lower Lv - 1 layers' share of the reference angle
+    corrected by the guarded long block's interior mesh error, from the reference's
+    mesh to the finest guarded one (``long2x16g@...``); the same correction (the locked
+    rod's) after unloading. Returns {case: row}, {} without guarded runs."""
+    g = {r["mesh_size_mm"]: r["rot_deg_per_layer"] for k, r in cache.items()
+         if k.startswith("long2x16g@") and r.get("converged")}
+    if not g:
+        return {}
+    fine = g[min(g)]
+    out = {}
+    for case, e in tab["cases"].items():
+        spec = e["spec"]
+        h = e["fem_mesh_mm"]
+        if spec["kind"] != "bending" or spec["Lh"] < 2 or h not in g:
+            continue
+        t1 = e["fem"]["table1"]["angle_deg"]
+        d = t1 * (spec["Lv"] - 1) / spec["Lv"] * (fine / g[h] - 1.0)
+        row = {"correction_deg": d, "to_mesh_mm": min(g)}
+        for w in PROTO_NAMES:
+            a_f, a_r = e["fem"][w]["angle_deg"], e["rom"]["compliant"][w]["angle_rom"]
+            row[w] = {"err": a_r / a_f - 1.0, "err_corrected": a_r / (a_f + d) - 1.0}
+        out[case] = row
+    return out
+
+
 def long_block_reference(cache):
     """The long 2 x 16 block's interior (``long_block_interior_fem``) on LONG_MESHES and
-    its mesh-corrected estimate: the finest run times the rollers cell's change of the
-    reference curvature from that mesh to 1.5 mm (the cell reproduces the finite
-    block's curvature and lateral state at equal mesh: 6.503e-4 against 6.488e-4 /mm
-    at 3.5 mm, 6.587e-4 against 6.572e-4 at 3.0 mm)."""
-    runs = [cache[f"long2x16@{h:g}"] for h in LONG_MESHES if f"long2x16@{h:g}" in cache]
+    its estimate on a finer mesh: the finest guarded run (LONG_GUARD_MESHES) when there
+    is one, else the finest run times the rollers cell's change of the reference
+    curvature from that mesh to 1.5 mm (the cell reproduces the finite block's
+    curvature and lateral state at equal mesh: 6.503e-4 against 6.488e-4 /mm at 3.5 mm,
+    6.587e-4 against 6.572e-4 at 3.0 mm)."""
+    # LONG_MESHES and any finer run in the cache (the neo-Hookean block converges there)
+    runs = sorted((r for k, r in cache.items() if k.startswith("long2x16@")
+                   and r.get("converged")), key=lambda r: -r["mesh_size_mm"])
     if not runs:
         return None
     fine = min(runs, key=lambda r: r["mesh_size_mm"])
@@ -781,9 +817,20 @@ def long_block_reference(cache):
         corr = per[1.5]["curvature_per_mm"] / per[fine["mesh_size_mm"]]["curvature_per_mm"]
     curl = [cache[f"longC1x16@{h:g}"] for h in LONG_CURL_MESHES
             if f"longC1x16@{h:g}" in cache]
-    return {"runs": runs, "mesh_correction": corr,
-            "rot_deg_per_layer_estimate": fine["rot_deg_per_layer"] * (corr or 1.0),
-            "curl_runs": curl}
+    curl += [cache[f"longC1x16g@{h:g}"] for h in LONG_CURL_GUARD_MESHES
+             if cache.get(f"longC1x16g@{h:g}", {}).get("converged")]
+    out = {"runs": runs, "mesh_correction": corr,
+           "rot_deg_per_layer_estimate": fine["rot_deg_per_layer"] * (corr or 1.0),
+           "estimate": "finest run x the rollers cell's mesh trend to 1.5 mm",
+           "curl_runs": curl}
+    guarded = [cache[f"long2x16g@{h:g}"] for h in LONG_GUARD_MESHES
+               if cache.get(f"long2x16g@{h:g}", {}).get("converged")]
+    if guarded:
+        # measured directly on the finest guarded mesh (replaces the rollers-cell trend)
+        g = min(guarded, key=lambda r: r["mesh_size_mm"])
+        out.update(guarded_runs=guarded, rot_deg_per_layer_estimate=g["rot_deg_per_layer"],
+                   estimate=f"guarded run at {g['mesh_size_mm']:g} mm")
+    return out
 
 
 def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_block=None,
@@ -882,6 +929,11 @@ def main(argv=None):
              for name, fun, ms in (("long2x16", long_block_interior_fem, LONG_MESHES),
                                    ("longC1x16", long_curl_interior_fem, LONG_CURL_MESHES))
              for h in ms]
+    if SMP_LAW == "svk" and not args.quick:
+        todo += [(f"long2x16g@{h:g}", functools.partial(long_block_interior_fem, guard_layers=1),
+                  h) for h in LONG_GUARD_MESHES]
+        todo += [(f"longC1x16g@{h:g}", functools.partial(long_curl_interior_fem, guard_layers=1),
+                  h) for h in LONG_CURL_GUARD_MESHES]
     for key, fun, h in todo:
         if key not in cache:
             print(f"FEM {key} ...", flush=True)
@@ -922,6 +974,12 @@ def main(argv=None):
               f"{(b['strain'] - a['strain']) / dd:.5f} ({a['mesh_size_mm']:g} mm)"
               for a, b in zip(pd[0]["fem"], pd[1]["fem"])) +
           f"; ROM {(pd[1]['rom']['strain'] - pd[0]['rom']['strain']) / dd:.5f}")
+    tab["interior_corrected"] = interior_corrected(tab, cache)
+    for case, row in tab["interior_corrected"].items():
+        print(f"{case}: reference + {row['correction_deg']:.4f} deg (interior to "
+              f"{row['to_mesh_mm']:g} mm, estimate): ROM error " + ", ".join(
+                  f"{w} {100 * row[w]['err']:+.1f} -> {100 * row[w]['err_corrected']:+.1f} %"
+                  for w in PROTO_NAMES))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(tab, indent=1, default=float))

@@ -76,7 +76,7 @@ sigma^2) the row solve's offset (``wall_modes._poisson_offsets``, pt_cc[p, 8:12]
 residual only, like the lever arms (Newton iterations unchanged, measured). Measured:
 eccentric column interior 0.400 -> 0.451 deg/layer (FEM 0.469), long curling column
 0.412 -> 0.466 (FEM 0.472 / 0.489 / 0.496 at 2.5 / 2 / 1.5 mm), 2 x 16 block 0.3476 ->
-0.3412 (FEM 0.3394 mesh-corrected); centred holes in symmetric rows are unchanged.
+0.3412 (FEM 0.3395 at 1.5 mm, ~0.341 extrapolated); centred holes in symmetric rows are unchanged.
 
 State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent, dgam) (lam and
 ds/dlam: a linear predictor for the next solve; the fibre's stress and condensed

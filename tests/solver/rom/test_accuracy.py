@@ -37,9 +37,11 @@ ROM_SUBSTEPS = 24
 #: (case, protocol, quantity) -> measured relative error of the ROM (at the time of
 #: writing; see experiments/rom_vs_fem.py for the table and what would close the gap)
 #: Why (measured; experiments/rom_vs_fem.py prints the table, the issue note has it):
-#: the section law itself is close (long-block interior rotation within 0.5 %,
-#: test_interior_rotation_matches_long_block_fem; curling column 4.0 % low), the misses
-#: are the ends. The FEM's bending angle is the least-squares plane of the whole top
+#: the section law itself is close (long-block interior rotation within 0.5 % of the
+#: FEM's 1.5 mm run, 0.1 % of its extrapolation, test_interior_rotation_matches_long_block_
+#: fem; curling column 4.0 % low), the misses are the ends. (The two-column references'
+#: own interiors, at 2.5 / 3 mm, turn 1.3 / 2.0 % less than at 1.5 mm: a share of
+#: their misses after Table 1 is the reference's; see the issue note.) The FEM's bending angle is the least-squares plane of the whole top
 #: face, which carries the gels' free-top bulge (2.5 mm above the wall top at pH 8,
 #: 0.15 mm after unloading); without its end zones the ROM's angle barely changes on
 #: unloading (locked: B2x4 1.349 -> 1.340 deg) while the FEM's face drops 1.396 -> 0.994
@@ -233,14 +235,17 @@ def _interior_rotation(reference_lever_arms=False, smp=None):
 
 
 @pytest.mark.parametrize("law", ["svk", pytest.param("neo_hookean", marks=pytest.mark.xfail(
-    strict=True, reason="neo-Hookean SMP: ROM 0.4641 deg/layer, 3.2 % below the FEM's 0.4796 "
-    "(3 mm run 0.4711 x the rollers cell's mesh trend 1.018 to 1.5 mm); the svk law's is "
-    "within 0.5 %"))])
+    strict=True, reason="neo-Hookean SMP: ROM 0.4641 deg/layer, 3.2 % below the FEM's 0.4792 "
+    "(2 mm run 0.4769 x the rollers cell's mesh trend 1.005 to 1.5 mm; 0.4665 / 0.4711 / "
+    "0.4735 at 3.5 / 3 / 2.5 mm); the svk law's is within 0.5 %"))])
 def test_interior_rotation_matches_long_block_fem(law):
     """Section law and lever arms without end effects: the rotation rate of the
     sections in the middle of a long 2 x 16 block (16 / 17 mm cores, pH 8, 360 K) from
-    the FEM (finest mesh, corrected to 1.5 mm by the rollers cell's mesh trend) against
-    the ROM's interior rotation, with either finite-strain form of the SMP law."""
+    the FEM against the ROM's interior rotation, with either finite-strain form of the
+    SMP law. svk: the FEM's 1.5 mm run with a neo-Hookean guard on its top layer's
+    walls (``rom_vs_fem.guarded_solver``; unguarded, the free top fails below 3 mm):
+    0.33281 / 0.33508 / 0.33779 / 0.33953 deg/layer at 3 / 2.5 / 2 / 1.5 mm, ~0.341
+    extrapolated; neo-Hookean: the finest run times the rollers cell's mesh trend."""
     lb = _section_ref(law, "long_block")
     rom = _interior_rotation(smp=_smp(law))
     fem = lb["rot_deg_per_layer_estimate"]
@@ -249,11 +254,11 @@ def test_interior_rotation_matches_long_block_fem(law):
 
 @pytest.mark.parametrize("law", [
     pytest.param("svk", marks=pytest.mark.xfail(strict=True, reason=(
-        "ROM interior rotation of the curling column 0.476 deg/layer, 4.0 % below the "
-        "FEM's 0.496 at 1.5 mm (0.472 / 0.489 at 2.5 / 2 mm; extrapolated 0.50-0.505); was "
-        "17 % below before the wall's Poisson force moved to its in-plane stress centroid; "
-        "the ROM's wall is ~10 % stiffer in bending than the FEM's (measured, see the "
-        "issue note)"))),
+        "ROM interior rotation of the curling column 0.476 deg/layer, 4.5 % below the "
+        "FEM's 0.4982 at 1.25 mm (0.4718 / 0.4886 / 0.4956 at 2.5 / 2 / 1.5 mm; ~0.5035 "
+        "extrapolated); was 17 % below before the wall's Poisson force moved to its "
+        "in-plane stress centroid; in the bent section that force sits elsewhere than "
+        "the ROM's row solve puts it (experiments/core_centroid.py --bent)"))),
     pytest.param("neo_hookean", marks=pytest.mark.xfail(strict=True, reason=(
         "neo-Hookean SMP: ROM 0.688 deg/layer, 10.4 % below the FEM's 0.7677 at 1.5 mm "
         "(0.7399 / 0.7586 at 2.5 / 2 mm); its wall's Poisson-force offset adds 0.070 of it "
