@@ -37,8 +37,11 @@ axial force. Measured (FEM 2.5 mm / ROM): eccentric -0.132 / -0.185 mm, ratio -0
 and -0.404 / -0.289. Bending moves the FEM's Poisson force (rollers: ~0 off the core),
 and the FEM's wall carries ~40 % more of the core's force as Poisson force: the two
 errors nearly cancel in the eccentric column's Poisson moment (ratio x offset -0.055 /
--0.054) but not in the unequal row (the cells' difference +0.153 / +0.023). The row
-solve's straight, pressure-loaded hole is not the bent section's mechanism; a
+-0.054) but not in the unequal row (the cells' difference +0.153 / +0.023). The cores'
+material centroids beyond the layer's affine image: eccentric +0.018 (FEM lateral
+stretch 1.191, the ROM's 1.212), row cells -0.052 / +0.099 (the straight rollers cell's
+-0.057 / +0.093). The row solve's straight, pressure-loaded hole is not the bent
+section's mechanism; a
 cross-section analysis of the bent cell (generalized plane strain with the axial strain
 gradient, the gel a solid) would be.
 """

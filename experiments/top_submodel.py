@@ -1,0 +1,128 @@
+"""Can the top layers of a block be a 3D sub-model driven from below? (a diagnostic)
+
+Run:  python -m experiments.top_submodel [--case B2x4] [--mesh 2.5/gr2] [--layers 1]
+
+The ROM's remaining misses are the free top face (``experiments/rom_vs_fem.py``), a 3D
+pattern that per-column offsets cannot carry. A global-local model would solve the top
+``--layers`` layers as a 3D sub-model whose bottom face follows the block below. This
+script runs the full FEM of a ``rom_vs_fem`` case (``lock_and_unload``, 4 sub-ramps per
+step), records the displacement of its layer interface z = L - layers h at every
+sub-step, and re-runs the top layers alone with that face prescribed:
+
+* ``exact``: the recorded displacements (checks the set-up: the sub-model must give the
+  full model's face);
+* ``affine``: their least-squares affine fit u = a + B (X, Y), the kinematics a rod
+  model can supply (rotation, stretch, lateral stretch);
+* ``z-affine`` / ``xy-affine``: the fit on the axial / in-plane components only.
+
+Measured (B2x4, 2.5 mm with 2 gel elements radially, the test reference's mesh; 28 s
+full, 4 s for one layer): exact gives the full model's face to 4 digits (1.3827 /
+1.3892 / 0.9838 deg after steps 6 / 7 / 8) for one and two layers; the interface is far
+from affine (residual of the fit at sub-step 20: rms 0.33 / 0.28 / 0.30 mm in x / y / z,
+max 0.84 / 1.06 / 0.85 mm: the gel plugs warp against their walls), and every affine
+variant fails to converge during the pH 8 swelling (gel elements at the prescribed
+face invert), with one or two layers. So a rod-driven top sub-model needs the section's
+warping (from a periodic cell of the interior) besides the rod's kinematics.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from experiments import rom_vs_fem as R
+from solver import scenes
+from solver.fem.materials import GelAdapter, SMPAdapter
+from solver.fem.simulate import _face_quads, plane_weights, scene_mesh, section_centroid
+from solver.fem.solver import FEMSolver
+from solver.materials.smp_params import get_smp_preset
+from solver.result import tip_angle_deg
+
+SPLIT = 4
+
+
+def run(scene, mesh, proto, base=None, record_z=None):
+    """FEM of ``scene`` through ``proto``; ``base(k, X)``: the base face's prescribed
+    displacement at sub-step k (None: clamped). Returns the face (angle, centroid) after
+    every protocol step and the displacements of the nodes at z = record_z per sub-step."""
+    zc = scene.zone_of_cell()
+    T0 = proto.steps[0].T_per_zone(scene.n_zones)[zc][mesh.cell_index]
+    mats = {0: GelAdapter(scene.gel, ref_pH=scene.ref_pH),
+            1: SMPAdapter.from_params(get_smp_preset(scene.smp))}
+    sol = FEMSolver.from_mesh(mesh, mats, T0=T0)
+    sol.add_dirichlet("base", mesh.bottom)
+    q = _face_quads(mesh, scene.Lv * scene.h_mm)
+    top = plane_weights(mesh.nodes, q) + (q,)
+    ids = None if record_z is None else np.flatnonzero(np.abs(mesh.nodes[:, 2] - record_z) < 1e-9)
+    faces, rec = [], []
+    for k, st in enumerate(proto.steps):
+        kw = dict(pH_cell=st.pH_per_zone(scene.n_zones)[zc],
+                  T_cell=st.T_per_zone(scene.n_zones)[zc], dt=st.duration_s,
+                  loads=np.zeros((mesh.n_nodes, 3)), max_cuts=10)
+        if base is not None:
+            kw["prescribed"] = {"base": base(k, mesh.nodes[mesh.bottom])}
+        s = sol.solve_step(**kw)
+        if not s.converged:
+            raise RuntimeError(f"sub-step {k}: {s.message}")
+        x = sol.deformed_nodes()
+        if ids is not None:
+            rec.append(x[ids] - mesh.nodes[ids])
+        if (k + 1) % SPLIT == 0:
+            c, n = section_centroid(x, top)
+            faces.append(tip_angle_deg(n))
+    return faces, ids, rec
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", default="B2x4", choices=list(R.CASES))
+    ap.add_argument("--mesh", default="2.5/gr2", help="a rom_vs_fem mesh spec: size or 'h/grK'")
+    ap.add_argument("--layers", type=int, default=1)
+    args = ap.parse_args(argv)
+    h, counts = R.mesh_spec(args.mesh if "/" in args.mesh else float(args.mesh))
+    sc = R.make_scene(args.case)
+    if not 1 <= args.layers < sc.Lv:
+        ap.error(f"--layers={args.layers} must be in [1, {sc.Lv - 1}] for {args.case}")
+    proto = R.split_protocol(scenes.lock_and_unload(), SPLIT, sc.ref_pH)
+    t0 = time.perf_counter()
+    mesh = scene_mesh(sc, h, **counts)
+    full, ids, rec = run(sc, mesh, proto, record_z=(sc.Lv - args.layers) * sc.h_mm)
+    print(f"full model: face {np.round(full[5:], 4).tolist()} deg after steps 6-8 "
+          f"({time.perf_counter() - t0:.0f} s)", flush=True)
+    Xi = mesh.nodes[ids]
+    sub = R.make_scene(dict(R.CASES[args.case], Lv=args.layers))
+    msub = scene_mesh(sub, h, **counts)
+    key = {(round(p[0], 6), round(p[1], 6)): i for i, p in enumerate(Xi)}
+    order = np.array([key[(round(p[0], 6), round(p[1], 6))] for p in msub.nodes[msub.bottom]])
+    A = np.column_stack([np.ones(len(Xi)), Xi[:, 0], Xi[:, 1]])
+    fits = [np.linalg.lstsq(A, U, rcond=None)[0] for U in rec]
+    Ab = np.column_stack([np.ones(len(order)), Xi[order, 0], Xi[order, 1]])
+    k20 = min(20, len(rec) - 1)
+    res = rec[k20] - A @ fits[k20]
+    print(f"interface z = {(sc.Lv - args.layers) * sc.h_mm:g} mm, affine-fit residual at "
+          f"sub-step {k20}: rms {np.sqrt((res ** 2).mean(0)).round(4).tolist()}, "
+          f"max {np.abs(res).max(0).round(4).tolist()} mm (x, y, z)", flush=True)
+
+    def bc(which):
+        def f(k, X):
+            e, a = rec[k][order], Ab @ fits[k]
+            out = {"exact": e, "affine": a}.get(which, e.copy())
+            if which == "z-affine":
+                out[:, 2] = a[:, 2]
+            elif which == "xy-affine":
+                out[:, :2] = a[:, :2]
+            return out.reshape(-1)
+        return f
+    for which in ("exact", "affine", "z-affine", "xy-affine"):
+        t1 = time.perf_counter()
+        try:
+            f, _, _ = run(sub, msub, proto, base=bc(which))
+            print(f"{which:9s}: face {np.round(f[5:], 4).tolist()} deg "
+                  f"({time.perf_counter() - t1:.0f} s)", flush=True)
+        except RuntimeError as e:
+            print(f"{which:9s}: failed ({e})", flush=True)
+
+
+if __name__ == "__main__":
+    main()
