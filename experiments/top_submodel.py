@@ -21,8 +21,11 @@ full, 4 s for one layer): exact gives the full model's face to 4 digits (1.3827 
 from affine (residual of the fit at sub-step 20: rms 0.33 / 0.28 / 0.30 mm in x / y / z,
 max 0.84 / 1.06 / 0.85 mm: the gel plugs warp against their walls), and every affine
 variant fails to converge during the pH 8 swelling (gel elements at the prescribed
-face invert), with one or two layers. So a rod-driven top sub-model needs the section's
-warping (from a periodic cell of the interior) besides the rod's kinematics.
+face invert), with one or two layers. With three (interface at z = 10 mm: residual rms
+0.42 / 0.33 / 0.20 mm) only the in-plane-affine variant converges, and its face is 3.9 /
+5.2 % off (1.4428 / 1.0345 deg after steps 7 / 8): the cells' own non-affine in-plane
+bulge matters as much as the axial warping. So a rod-driven top sub-model needs the
+section's warping (from a periodic cell of the interior) besides the rod's kinematics.
 """
 from __future__ import annotations
 
