@@ -102,7 +102,7 @@ QUICK_CASES = ("B1x2", "B2x2", "B2x4", "C1x4d1")
 #: (``long_block_interior_fem``; the block converges at 3.0 mm and coarser)
 LONG_MESHES = (3.5, 3.0)
 #: ... and on finer meshes with a one-layer neo-Hookean guard at the top (``guarded_solver``:
-#: the unguarded block fails below 3 mm at its free top; 1.5 mm: ~300k DOFs, ~20 min)
+#: the unguarded block fails below 3 mm at its free top; 1.5 mm: 240k DOFs, 1082 s)
 LONG_GUARD_MESHES = (3.0, 2.5, 2.0, 1.5)
 #: ... and the curling column's finest, guarded too (1.25 mm: 195k DOFs, 785 s; at 2.5 mm
 #: the guard moves its interior from 0.4717745 to 0.4717743 deg/layer)
@@ -419,14 +419,14 @@ def guarded_solver(sc, mesh, T0_K, guard_layers):
     return sol
 
 
-def interior_fem(sc, mesh_size_mm, time_split=4, guard_layers=0, counts=None):
+def interior_fem(sc, mesh_size_mm, time_split=4, guard_layers=0):
     """``interior_metrics`` of any long block ``sc`` after Table 1's actuation (steps 1-6,
-    ``time_split`` sub-ramps each), with the run's size and time; ``guard_layers``
-    (``guarded_solver``) and division ``counts`` (``fem_run``) as given."""
+    ``time_split`` sub-ramps each), with the run's size and time; the top
+    ``guard_layers`` guarded (``guarded_solver``)."""
     from solver.fem.simulate import build_solver, scene_mesh
     t0 = time.perf_counter()
     proto = split_protocol(Protocol(scenes.table1().steps[:6]), time_split, sc.ref_pH)
-    mesh = scene_mesh(sc, mesh_size_mm, **(counts or {}))
+    mesh = scene_mesh(sc, mesh_size_mm)
     nz, zc = sc.n_zones, sc.zone_of_cell()
     T0 = proto.steps[0].T_per_zone(nz)[zc][mesh.cell_index]
     sol = (guarded_solver(sc, mesh, T0, guard_layers) if guard_layers else

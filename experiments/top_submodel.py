@@ -36,10 +36,8 @@ import numpy as np
 
 from experiments import rom_vs_fem as R
 from solver import scenes
-from solver.fem.materials import GelAdapter, SMPAdapter
-from solver.fem.simulate import _face_quads, plane_weights, scene_mesh, section_centroid
-from solver.fem.solver import FEMSolver
-from solver.materials.smp_params import get_smp_preset
+from solver.fem.simulate import (_face_quads, build_solver, plane_weights, scene_mesh,
+                                 section_centroid)
 from solver.result import tip_angle_deg
 
 SPLIT = 4
@@ -51,10 +49,7 @@ def run(scene, mesh, proto, base=None, record_z=None):
     every protocol step and the displacements of the nodes at z = record_z per sub-step."""
     zc = scene.zone_of_cell()
     T0 = proto.steps[0].T_per_zone(scene.n_zones)[zc][mesh.cell_index]
-    mats = {0: GelAdapter(scene.gel, ref_pH=scene.ref_pH),
-            1: SMPAdapter.from_params(get_smp_preset(scene.smp))}
-    sol = FEMSolver.from_mesh(mesh, mats, T0=T0)
-    sol.add_dirichlet("base", mesh.bottom)
+    sol = build_solver(scene, mesh, T0_K=T0)
     q = _face_quads(mesh, scene.Lv * scene.h_mm)
     top = plane_weights(mesh.nodes, q) + (q,)
     ids = None if record_z is None else np.flatnonzero(np.abs(mesh.nodes[:, 2] - record_z) < 1e-9)
