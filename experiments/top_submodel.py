@@ -1,6 +1,7 @@
 """Can the top layers of a block be a 3D sub-model driven from below? (a diagnostic)
 
 Run:  python -m experiments.top_submodel [--case B2x4] [--mesh 2.5/gr2] [--layers 1]
+      [--warp-from Z_MM]
 
 The ROM's remaining misses are the free top face (``experiments/rom_vs_fem.py``), a 3D
 pattern that per-column offsets cannot carry. A global-local model would solve the top
@@ -25,7 +26,13 @@ face invert), with one or two layers. With three (interface at z = 10 mm: residu
 0.42 / 0.33 / 0.20 mm) only the in-plane-affine variant converges, and its face is 3.9 /
 5.2 % off (1.4428 / 1.0345 deg after steps 7 / 8): the cells' own non-affine in-plane
 bulge matters as much as the axial warping. So a rod-driven top sub-model needs the
-section's warping (from a periodic cell of the interior) besides the rod's kinematics.
+section's warping besides the rod's kinematics. ``--warp-from`` tests that: the affine
+fit plus the warping of a mid-block interface (its own affine-fit residual, mostly the
+cells' in-plane bulge: rms 0.40 / 0.33 mm in x / y, 0.017 in z at z = 50 mm). B2x8 (3 mm,
+2 gel elements radially, the reference's mesh), top 3 layers, warping from z = 40 mm:
+face 2.7074 / 2.7200 / 2.3018 deg against the full model's 2.7064 / 2.7190 / 2.3032
+(+0.04 / +0.04 / -0.06 %; 11 s against 46 s); top 2 layers: does not converge (cooling
+at pH 8, sub-step 24), nor do the plain affine variants with 3.
 """
 from __future__ import annotations
 
@@ -46,14 +53,16 @@ SPLIT = 4
 def run(scene, mesh, proto, base=None, record_z=None):
     """FEM of ``scene`` through ``proto``; ``base(k, X)``: the base face's prescribed
     displacement at sub-step k (None: clamped). Returns the face (angle, centroid) after
-    every protocol step and the displacements of the nodes at z = record_z per sub-step."""
+    every protocol step, and per level of ``record_z`` (mm, one or several) its nodes and
+    their displacements per sub-step."""
     zc = scene.zone_of_cell()
     T0 = proto.steps[0].T_per_zone(scene.n_zones)[zc][mesh.cell_index]
     sol = build_solver(scene, mesh, T0_K=T0)
     q = _face_quads(mesh, scene.Lv * scene.h_mm)
     top = plane_weights(mesh.nodes, q) + (q,)
-    ids = None if record_z is None else np.flatnonzero(np.abs(mesh.nodes[:, 2] - record_z) < 1e-9)
-    faces, rec = [], []
+    zs = [] if record_z is None else list(np.atleast_1d(record_z))
+    ids = [np.flatnonzero(np.abs(mesh.nodes[:, 2] - z) < 1e-9) for z in zs]
+    faces, rec = [], [[] for _ in zs]
     for k, st in enumerate(proto.steps):
         kw = dict(pH_cell=st.pH_per_zone(scene.n_zones)[zc],
                   T_cell=st.T_per_zone(scene.n_zones)[zc], dt=st.duration_s,
@@ -64,8 +73,8 @@ def run(scene, mesh, proto, base=None, record_z=None):
         if not s.converged:
             raise RuntimeError(f"sub-step {k}: {s.message}")
         x = sol.deformed_nodes()
-        if ids is not None:
-            rec.append(x[ids] - mesh.nodes[ids])
+        for r, i in zip(rec, ids):
+            r.append(x[i] - mesh.nodes[i])
         if (k + 1) % SPLIT == 0:
             c, n = section_centroid(x, top)
             faces.append(tip_angle_deg(n))
@@ -77,6 +86,9 @@ def main(argv=None):
     ap.add_argument("--case", default="B2x4", choices=list(R.CASES))
     ap.add_argument("--mesh", default="2.5/gr2", help="a rom_vs_fem mesh spec: size or 'h/grK'")
     ap.add_argument("--layers", type=int, default=1)
+    ap.add_argument("--warp-from", type=float, default=None,
+                    help="also drive it by the affine fit plus the warping (affine-fit "
+                         "residual) of the interface at this height (mm), e.g. mid-block")
     args = ap.parse_args(argv)
     h, counts = R.mesh_spec(args.mesh if "/" in args.mesh else float(args.mesh))
     sc = R.make_scene(args.case)
@@ -85,7 +97,10 @@ def main(argv=None):
     proto = R.split_protocol(scenes.lock_and_unload(), SPLIT, sc.ref_pH)
     t0 = time.perf_counter()
     mesh = scene_mesh(sc, h, **counts)
-    full, ids, rec = run(sc, mesh, proto, record_z=(sc.Lv - args.layers) * sc.h_mm)
+    zi = (sc.Lv - args.layers) * sc.h_mm
+    levels = [zi] + ([args.warp_from] if args.warp_from is not None else [])
+    full, idl, recl = run(sc, mesh, proto, record_z=levels)
+    ids, rec = idl[0], recl[0]
     print(f"full model: face {np.round(full[5:], 4).tolist()} deg after steps 6-8 "
           f"({time.perf_counter() - t0:.0f} s)", flush=True)
     Xi = mesh.nodes[ids]
@@ -102,9 +117,21 @@ def main(argv=None):
           f"sub-step {k20}: rms {np.sqrt((res ** 2).mean(0)).round(4).tolist()}, "
           f"max {np.abs(res).max(0).round(4).tolist()} mm (x, y, z)", flush=True)
 
+    warp = None
+    if args.warp_from is not None:
+        # the interior's own warping: the residual of the affine fit at z = warp_from,
+        # matched node by node in (X, Y)
+        Xw = mesh.nodes[idl[1]]
+        kw_ = {(round(p[0], 6), round(p[1], 6)): i for i, p in enumerate(Xw)}
+        ow = np.array([kw_[(round(p[0], 6), round(p[1], 6))] for p in Xi[order]])
+        Aw = np.column_stack([np.ones(len(Xw)), Xw[:, 0], Xw[:, 1]])
+        warp = [(U - Aw @ np.linalg.lstsq(Aw, U, rcond=None)[0])[ow] for U in recl[1]]
+
     def bc(which):
         def f(k, X):
             e, a = rec[k][order], Ab @ fits[k]
+            if which == "affine+warp":
+                return (a + warp[k]).reshape(-1)
             out = {"exact": e, "affine": a}.get(which, e.copy())
             if which == "z-affine":
                 out[:, 2] = a[:, 2]
@@ -112,7 +139,7 @@ def main(argv=None):
                 out[:, :2] = a[:, :2]
             return out.reshape(-1)
         return f
-    for which in ("exact", "affine", "z-affine", "xy-affine"):
+    for which in ("exact", "affine", "z-affine", "xy-affine") + (("affine+warp",) if warp else ()):
         t1 = time.perf_counter()
         try:
             f, _, _ = run(sub, msub, proto, base=bc(which))
