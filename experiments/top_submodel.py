@@ -1,7 +1,7 @@
 """Can the top layers of a block be a 3D sub-model driven from below? (a diagnostic)
 
 Run:  python -m experiments.top_submodel [--case B2x4] [--mesh 2.5/gr2] [--layers 1]
-      [--warp-from Z_MM]
+      [--warp-from Z_MM [--row-sigma S]]
 
 The ROM's remaining misses are the free top face (``experiments/rom_vs_fem.py``), a 3D
 pattern that per-column offsets cannot carry. A global-local model would solve the top
@@ -32,7 +32,11 @@ cells' in-plane bulge: rms 0.40 / 0.33 mm in x / y, 0.017 in z at z = 50 mm). B2
 2 gel elements radially, the reference's mesh), top 3 layers, warping from z = 40 mm:
 face 2.7074 / 2.7200 / 2.3018 deg against the full model's 2.7064 / 2.7190 / 2.3032
 (+0.04 / +0.04 / -0.06 %; 11 s against 46 s); top 2 layers: does not converge (cooling
-at pH 8, sub-step 24), nor do the plain affine variants with 3.
+at pH 8, sub-step 24), nor do the plain affine variants with 3. ``--row-sigma 0.3``: that
+interface's in-plane wall warping against the ROM's own row solve (``wall_modes``, empty
+holes at hole strain 0.3; the ROM's cores there: 0.31 / 0.33): rms 0.555 / 0.511 mm (x / y)
+in the FEM after step 6, difference 0.069 / 0.071, correlation 0.992 (after unloading
+0.074 / 0.086, 0.990): the ROM already has most of the warping a top sub-model needs.
 """
 from __future__ import annotations
 
@@ -81,11 +85,56 @@ def run(scene, mesh, proto, base=None, record_z=None):
     return faces, ids, rec
 
 
+def row_warp(cells, D, sigma):
+    """The ROM's row solve (``wall_modes.nonlinear_energy``, empty holes at hole strain
+    sigma): reference positions (n, 2) of its wall mesh and the in-plane displacement's
+    residual from its own affine fit."""
+    from solver.rom import wall_modes as wm
+    cap, orig = [], wm._poisson_offsets
+
+    def hook(X, U, Q, qcell, loops, dN, w, Dm, *law):
+        cap.append((X.copy(), U.reshape(-1, 2).copy()))
+        return orig(X, U, Q, qcell, loops, dN, w, Dm, *law)
+    wm._poisson_offsets = hook
+    try:
+        wm.nonlinear_energy(cells, D, "square", 0.35,
+                            tuple(s for s in (1e-3, 0.05, 0.1, 0.15, 0.2, 0.25) if s < sigma)
+                            + (sigma,), poisson=[])
+    finally:
+        wm._poisson_offsets = orig
+    X, U = cap[-1]
+    A = np.column_stack([np.ones(len(X)), X])
+    return X, U - A @ np.linalg.lstsq(A, U, rcond=None)[0]
+
+
+def compare_row(sc, mesh, ids, U, sigma):
+    """rms of the FEM interface's in-plane wall warping (residual of the wall nodes'
+    affine fit), of the row solve's at ``sigma`` interpolated there, of their difference,
+    and their correlation."""
+    from scipy.interpolate import griddata
+    wall = np.isin(ids, np.unique(mesh.hexes[mesh.region == 1].ravel()))
+    X = mesh.nodes[ids][wall, :2]
+    A = np.column_stack([np.ones(len(X)), X])
+    rF = U[wall, :2] - A @ np.linalg.lstsq(A, U[wall, :2], rcond=None)[0]
+    cells = [(c.d_top_mm, *c.offset_top_mm) for c in sc.cells if c.layer == 0]
+    Xr, rR = row_warp(cells, sc.D_mm, sigma)
+    sh = (X.min(0) + X.max(0)) / 2 - (Xr.min(0) + Xr.max(0)) / 2    # frames: box centres
+    rR = np.column_stack([griddata(Xr + sh, rR[:, c], X, method="linear") for c in range(2)])
+    ok = np.all(np.isfinite(rR), axis=1)
+    rms = lambda v: np.sqrt((v[ok] ** 2).mean(0)).round(4).tolist()      # noqa: E731
+    return dict(fem=rms(rF), row=rms(rR), difference=rms(rF - rR),
+                correlation=float(np.corrcoef(rF[ok].ravel(), rR[ok].ravel())[0, 1]),
+                nodes=int(ok.sum()))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", default="B2x4", choices=list(R.CASES))
     ap.add_argument("--mesh", default="2.5/gr2", help="a rom_vs_fem mesh spec: size or 'h/grK'")
     ap.add_argument("--layers", type=int, default=1)
+    ap.add_argument("--row-sigma", type=float, default=None,
+                    help="also compare the --warp-from interface's in-plane wall warping "
+                         "with the ROM's row solve at this hole strain")
     ap.add_argument("--warp-from", type=float, default=None,
                     help="also drive it by the affine fit plus the warping (affine-fit "
                          "residual) of the interface at this height (mm), e.g. mid-block")
@@ -126,6 +175,12 @@ def main(argv=None):
         ow = np.array([kw_[(round(p[0], 6), round(p[1], 6))] for p in Xi[order]])
         Aw = np.column_stack([np.ones(len(Xw)), Xw[:, 0], Xw[:, 1]])
         warp = [(U - Aw @ np.linalg.lstsq(Aw, U, rcond=None)[0])[ow] for U in recl[1]]
+        if args.row_sigma is not None:
+            for k in (6 * SPLIT - 1, 8 * SPLIT - 1):
+                print(f"interface z = {args.warp_from:g} mm after step {(k + 1) // SPLIT}, "
+                      f"in-plane wall warping against the row solve at hole strain "
+                      f"{args.row_sigma:g}: {compare_row(sc, mesh, idl[1], recl[1][k], args.row_sigma)}",
+                      flush=True)
 
     def bc(which):
         def f(k, X):
