@@ -37,6 +37,10 @@ interface's in-plane wall warping against the ROM's own row solve (``wall_modes`
 holes at hole strain 0.3; the ROM's cores there: 0.31 / 0.33): rms 0.555 / 0.511 mm (x / y)
 in the FEM after step 6, difference 0.069 / 0.071, correlation 0.992 (after unloading
 0.074 / 0.086, 0.990): the ROM already has most of the warping a top sub-model needs.
+Prescribed as this face's warping (gel nodes: the row's hole boundary extended radially;
+scaled with the lateral stretch), it does not converge at the cooling step (sub-step 25),
+nor with either region's share from the FEM instead: a face 0.07 mm off the material's own
+shape is too stiff a drive once the wall is glassy; a compliant coupling is needed.
 """
 from __future__ import annotations
 
