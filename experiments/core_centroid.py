@@ -232,17 +232,10 @@ def bent_fem_offsets(name, mesh_size_mm, time_split=4):
     sub-ramps per step), per cell of the middle layer (its middle 40 % of height):
     the centroid of the wall's Poisson force nu (s_xx + s_yy) and of the gel's axial
     force, each minus the gel's deformed area centroid (mm, along the bending axis)."""
-    from solver.fem.simulate import build_solver, scene_mesh
     sc, ax = _bent_scene(name)
-    proto = R.split_protocol(R.Protocol(scenes.table1().steps[:6]), time_split, sc.ref_pH)
-    mesh = scene_mesh(sc, mesh_size_mm)
-    nz, zc = sc.n_zones, sc.zone_of_cell()
-    sol = build_solver(sc, mesh, T0_K=proto.steps[0].T_per_zone(nz)[zc][mesh.cell_index])
-    for st in proto.steps:
-        r = sol.solve_step(pH_cell=st.pH_per_zone(nz)[zc], T_cell=st.T_per_zone(nz)[zc],
-                           dt=st.duration_s, loads=np.zeros((mesh.n_nodes, 3)), max_cuts=12)
-        if not r.converged:
-            raise RuntimeError(r.message)
+    mesh, sol, failed = R.actuate_table1(sc, mesh_size_mm, time_split)
+    if failed:
+        raise RuntimeError(failed)
     X, x = mesh.nodes, sol.deformed_nodes()
     sig = sol.element_fields()["cauchy"]
     H, j = sc.h_mm, sc.Lv // 2

@@ -398,44 +398,49 @@ def long_block_interior_fem(mesh_size_mm, Lh=2, Lv=16, xi_t=1.0, time_split=4, x
 
 def guarded_solver(sc, mesh, T0_K, guard_layers):
     """``build_solver`` with the walls of the top ``guard_layers`` layers on the
-    neo-Hookean form of the SMP law (region 2). A measuring device for the interior of
-    a long svk block: refined meshes of two-column svk blocks fail at the free top
-    (the shared wall's top elements collapse, ``smp_law_study``), and the middle layers
-    do not feel the guard (2 x 16 at 3 mm: 0.33281 deg/layer guarded, 0.33280 not)."""
+    neo-Hookean form of the SMP law (region 2; none for 0). A measuring device for the
+    interior of a long svk block: refined meshes of two-column svk blocks fail at the
+    free top (the shared wall's top elements collapse, ``smp_law_study``), and the middle
+    layers do not feel the guard (2 x 16 at 3 mm: 0.33281 deg/layer guarded, 0.33280 not)."""
     import dataclasses
-    from solver.fem.materials import GelAdapter, SMPAdapter
-    from solver.fem.solver import FEMSolver
+    from solver.fem.materials import SMPAdapter
+    from solver.fem.simulate import build_solver
     from solver.materials.smp_params import get_smp_preset
     layer = np.array([c.layer for c in sc.cells])[mesh.cell_index]
     region = np.asarray(mesh.region).copy()
     region[(region == 1) & (layer >= sc.Lv - guard_layers)] = 2
-    mesh = dataclasses.replace(mesh, region=region)
-    smp = get_smp_preset(sc.smp)
-    mats = {0: GelAdapter(sc.gel, ref_pH=sc.ref_pH), 1: SMPAdapter.from_params(smp)}
+    extra = {}
     if (region == 2).any():
-        mats[2] = SMPAdapter.from_params(smp.with_(strain_law="neo_hookean"))
-    sol = FEMSolver.from_mesh(mesh, mats, T0=T0_K)
-    sol.add_dirichlet("base", mesh.bottom)
-    return sol
+        mesh = dataclasses.replace(mesh, region=region)
+        extra[2] = SMPAdapter.from_params(get_smp_preset(sc.smp).with_(strain_law="neo_hookean"))
+    return build_solver(sc, mesh, T0_K=T0_K, materials=extra)
 
 
-def interior_fem(sc, mesh_size_mm, time_split=4, guard_layers=0):
-    """``interior_metrics`` of any long block ``sc`` after Table 1's actuation (steps 1-6,
-    ``time_split`` sub-ramps each), with the run's size and time; the top
-    ``guard_layers`` guarded (``guarded_solver``)."""
-    from solver.fem.simulate import build_solver, scene_mesh
-    t0 = time.perf_counter()
+def actuate_table1(sc, mesh_size_mm, time_split=4, guard_layers=0):
+    """(mesh, solver, failure message or None) of ``sc`` through Table 1's actuation
+    (steps 1-6, ``time_split`` sub-ramps each), the top ``guard_layers`` guarded
+    (``guarded_solver``)."""
+    from solver.fem.simulate import scene_mesh
     proto = split_protocol(Protocol(scenes.table1().steps[:6]), time_split, sc.ref_pH)
     mesh = scene_mesh(sc, mesh_size_mm)
     nz, zc = sc.n_zones, sc.zone_of_cell()
-    T0 = proto.steps[0].T_per_zone(nz)[zc][mesh.cell_index]
-    sol = (guarded_solver(sc, mesh, T0, guard_layers) if guard_layers else
-           build_solver(sc, mesh, T0_K=T0))
+    sol = guarded_solver(sc, mesh, proto.steps[0].T_per_zone(nz)[zc][mesh.cell_index],
+                         guard_layers)
     for st in proto.steps:
         s = sol.solve_step(pH_cell=st.pH_per_zone(nz)[zc], T_cell=st.T_per_zone(nz)[zc],
                            dt=st.duration_s, loads=np.zeros((mesh.n_nodes, 3)), max_cuts=12)
         if not s.converged:
-            return dict(converged=False, message=s.message, mesh_size_mm=mesh_size_mm)
+            return mesh, sol, s.message
+    return mesh, sol, None
+
+
+def interior_fem(sc, mesh_size_mm, time_split=4, guard_layers=0):
+    """``interior_metrics`` of any long block ``sc`` after Table 1's actuation
+    (``actuate_table1``), with the run's size and time."""
+    t0 = time.perf_counter()
+    mesh, sol, failed = actuate_table1(sc, mesh_size_mm, time_split, guard_layers)
+    if failed:
+        return dict(converged=False, message=failed, mesh_size_mm=mesh_size_mm)
     out = interior_metrics(sc, mesh, sol.deformed_nodes())
     out.update(converged=True, mesh_size_mm=mesh_size_mm, n_dofs=3 * mesh.n_nodes,
                wall_time_s=time.perf_counter() - t0, guard_layers=guard_layers)
