@@ -69,7 +69,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     R.set_smp_law(args.smp_law)
-    cache = R.load_cache(R.fem_cache_path(argparse.Namespace(fem_cache=None)))
+    cache = R.load_cache(R.results_path("rom_vs_fem_fem_cache"))
     pairs = [(bt, bb) for bt in BETA_TOP for bb in BETA_BASE]
     errs = {p: [] for p in pairs}
     for case in COLUMNS:

@@ -58,10 +58,23 @@ from solver.result import tip_angle_deg
 SPLIT = 4
 
 
+def affine_fit(X, U):
+    """Least-squares affine fit U ~ (1, X) coef over points X (n, 2): (coef, residual)."""
+    A = np.column_stack([np.ones(len(X)), X])
+    coef = np.linalg.lstsq(A, U, rcond=None)[0]
+    return coef, U - A @ coef
+
+
+def match_xy(src, dst):
+    """Index into ``src`` of each point of ``dst`` with the same (x, y) (to 1e-6 mm)."""
+    key = {(round(p[0], 6), round(p[1], 6)): i for i, p in enumerate(src)}
+    return np.array([key[(round(p[0], 6), round(p[1], 6))] for p in dst])
+
+
 def run(scene, mesh, proto, base=None, record_z=None):
     """FEM of ``scene`` through ``proto``; ``base(k, X)``: the base face's prescribed
-    displacement at sub-step k (None: clamped). Returns the face (angle, centroid) after
-    every protocol step, and per level of ``record_z`` (mm, one or several) its nodes and
+    displacement at sub-step k (None: clamped). Returns the face angle (deg) after every
+    protocol step, and per level of ``record_z`` (mm, one or several) its node ids and
     their displacements per sub-step."""
     zc = scene.zone_of_cell()
     T0 = proto.steps[0].T_per_zone(scene.n_zones)[zc][mesh.cell_index]
@@ -84,8 +97,7 @@ def run(scene, mesh, proto, base=None, record_z=None):
         for r, i in zip(rec, ids):
             r.append(x[i] - mesh.nodes[i])
         if (k + 1) % SPLIT == 0:
-            c, n = section_centroid(x, top)
-            faces.append(tip_angle_deg(n))
+            faces.append(tip_angle_deg(section_centroid(x, top)[1]))
     return faces, ids, rec
 
 
@@ -107,8 +119,7 @@ def row_warp(cells, D, sigma):
     finally:
         wm._poisson_offsets = orig
     X, U = cap[-1]
-    A = np.column_stack([np.ones(len(X)), X])
-    return X, U - A @ np.linalg.lstsq(A, U, rcond=None)[0]
+    return X, affine_fit(X, U)[1]
 
 
 def compare_row(sc, mesh, ids, U, sigma):
@@ -118,8 +129,7 @@ def compare_row(sc, mesh, ids, U, sigma):
     from scipy.interpolate import griddata
     wall = np.isin(ids, np.unique(mesh.hexes[mesh.region == 1].ravel()))
     X = mesh.nodes[ids][wall, :2]
-    A = np.column_stack([np.ones(len(X)), X])
-    rF = U[wall, :2] - A @ np.linalg.lstsq(A, U[wall, :2], rcond=None)[0]
+    rF = affine_fit(X, U[wall, :2])[1]
     cells = [(c.d_top_mm, *c.offset_top_mm) for c in sc.cells if c.layer == 0]
     Xr, rR = row_warp(cells, sc.D_mm, sigma)
     sh = (X.min(0) + X.max(0)) / 2 - (Xr.min(0) + Xr.max(0)) / 2    # frames: box centres
@@ -143,6 +153,8 @@ def main(argv=None):
                     help="also drive it by the affine fit plus the warping (affine-fit "
                          "residual) of the interface at this height (mm), e.g. mid-block")
     args = ap.parse_args(argv)
+    if args.row_sigma is not None and args.warp_from is None:
+        ap.error("--row-sigma compares the --warp-from interface: give --warp-from too")
     h, counts = R.mesh_spec(args.mesh if "/" in args.mesh else float(args.mesh))
     sc = R.make_scene(args.case)
     if not 1 <= args.layers < sc.Lv:
@@ -156,17 +168,15 @@ def main(argv=None):
     ids, rec = idl[0], recl[0]
     print(f"full model: face {np.round(full[5:], 4).tolist()} deg after steps 6-8 "
           f"({time.perf_counter() - t0:.0f} s)", flush=True)
-    Xi = mesh.nodes[ids]
+    Xi = mesh.nodes[ids][:, :2]
     sub = R.make_scene(dict(R.CASES[args.case], Lv=args.layers))
     msub = scene_mesh(sub, h, **counts)
-    key = {(round(p[0], 6), round(p[1], 6)): i for i, p in enumerate(Xi)}
-    order = np.array([key[(round(p[0], 6), round(p[1], 6))] for p in msub.nodes[msub.bottom]])
-    A = np.column_stack([np.ones(len(Xi)), Xi[:, 0], Xi[:, 1]])
-    fits = [np.linalg.lstsq(A, U, rcond=None)[0] for U in rec]
-    Ab = np.column_stack([np.ones(len(order)), Xi[order, 0], Xi[order, 1]])
+    order = match_xy(Xi, msub.nodes[msub.bottom])
+    fits = [affine_fit(Xi, U)[0] for U in rec]
+    Ab = np.column_stack([np.ones(len(order)), Xi[order]])
     k20 = min(20, len(rec) - 1)
-    res = rec[k20] - A @ fits[k20]
-    print(f"interface z = {(sc.Lv - args.layers) * sc.h_mm:g} mm, affine-fit residual at "
+    res = affine_fit(Xi, rec[k20])[1]
+    print(f"interface z = {zi:g} mm, affine-fit residual at "
           f"sub-step {k20}: rms {np.sqrt((res ** 2).mean(0)).round(4).tolist()}, "
           f"max {np.abs(res).max(0).round(4).tolist()} mm (x, y, z)", flush=True)
 
@@ -174,11 +184,9 @@ def main(argv=None):
     if args.warp_from is not None:
         # the interior's own warping: the residual of the affine fit at z = warp_from,
         # matched node by node in (X, Y)
-        Xw = mesh.nodes[idl[1]]
-        kw_ = {(round(p[0], 6), round(p[1], 6)): i for i, p in enumerate(Xw)}
-        ow = np.array([kw_[(round(p[0], 6), round(p[1], 6))] for p in Xi[order]])
-        Aw = np.column_stack([np.ones(len(Xw)), Xw[:, 0], Xw[:, 1]])
-        warp = [(U - Aw @ np.linalg.lstsq(Aw, U, rcond=None)[0])[ow] for U in recl[1]]
+        Xw = mesh.nodes[idl[1]][:, :2]
+        ow = match_xy(Xw, Xi[order])
+        warp = [affine_fit(Xw, U)[1][ow] for U in recl[1]]
         if args.row_sigma is not None:
             for k in (6 * SPLIT - 1, 8 * SPLIT - 1):
                 print(f"interface z = {args.warp_from:g} mm after step {(k + 1) // SPLIT}, "
