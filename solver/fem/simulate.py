@@ -46,16 +46,22 @@ def scene_mesh(scene: Scene, mesh_size_mm: float, **counts):
                             D_mm=scene.D_mm, h_mm=scene.h_mm, **counts)
 
 
+def scene_materials(scene: Scene, materials=None):
+    """{region id: adapter}: the scene's gel (0) and SMP (1) laws, updated by
+    ``materials``."""
+    mats = {0: GelAdapter(scene.gel, ref_pH=scene.ref_pH),
+            1: SMPAdapter.from_params(get_smp_preset(scene.smp))}
+    mats.update(materials or {})
+    return mats
+
+
 def build_solver(scene: Scene, mesh, *, T0_K, element="auto", linear_solver="auto",
                  materials=None):
     """FEMSolver of ``mesh`` with the scene's gel / SMP laws and the base face clamped.
     ``T0_K``: initial temperature, scalar or one value per element (mesh order).
     ``materials``: {region id: adapter} added to (or replacing) regions 0 / 1."""
-    mats = {0: GelAdapter(scene.gel, ref_pH=scene.ref_pH),
-            1: SMPAdapter.from_params(get_smp_preset(scene.smp))}
-    mats.update(materials or {})
-    sol = FEMSolver.from_mesh(mesh, mats, element=element, linear_solver=linear_solver,
-                              T0=T0_K)
+    sol = FEMSolver.from_mesh(mesh, scene_materials(scene, materials), element=element,
+                              linear_solver=linear_solver, T0=T0_K)
     sol.add_dirichlet("base", mesh.bottom)
     return sol
 

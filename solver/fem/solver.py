@@ -434,6 +434,7 @@ class FEMSolver:
                 bc_a = {nm: bc_0[nm] + a1 * (bc_t[nm] - bc_0[nm]) for nm in bc_t}
                 ctxs = self._contexts(pH_a, T_a, T_prev, (a1 - a_done) * dt,
                                       t_0 + a1 * dt)
+                self._a1 = a1          # the attempt's end fraction (subclasses' own loads)
                 ok, its, hist, reason = self._newton(ctxs, f_a, bc_a, max_iter, rtol, atol_rel,
                                                      floor_rel, line_search)
                 status.iterations += its
