@@ -27,34 +27,57 @@ from pathlib import Path
 import numpy as np
 
 from solver import scenes
-from solver.scenes import Protocol
+from solver.scenes import Protocol, Step
 
-from .rom_vs_fem import GEL, SMP, mesh_spec, split_protocol
+from . import rom_vs_fem as R
+from .rom_vs_fem import GEL, mesh_spec, split_protocol
 
-RESULTS = Path(__file__).resolve().parent / "results"
 #: case -> (scene of three layers, rotation axis index, sign: + toward the bending)
 CASES = {
     "2x16": dict(kind="bending", Lh=2, xi_t=1.0),
     "C1x16": dict(kind="curling", Lh=1, xi_d=1.0),
+    # variants for the ROM's trends (not long-block cases)
+    "2t05": dict(kind="bending", Lh=2, xi_t=0.5),
+    "3t05": dict(kind="bending", Lh=3, xi_t=0.5),
+    "C1d05": dict(kind="curling", Lh=1, xi_d=0.5),
+    "C1d15": dict(kind="curling", Lh=1, xi_d=1.5),
+    "C1d1c14": dict(kind="curling", Lh=1, xi_d=1.0, d0=14.0),
+    # eccentric cylinder (experiments/eccentric_column): the curling cell's mean section
+    "E16.5": dict(kind="eccentric", d=16.5, offset=0.25),
 }
 
 
 def case_scene(case, Lv=3):
     c = CASES[case]
+    if c["kind"] == "eccentric":
+        from .eccentric_column import column
+        return column(Lv, c["d"], c["offset"])
+    d0 = c.get("d0", 16.0)
     if c["kind"] == "bending":
-        return scenes.bending_block(c["Lh"], Lv, c["xi_t"], gel=GEL, smp=SMP)
-    return scenes.curling_block(Lv, c["xi_d"], Lh=c["Lh"], xi_t_mm=0.0, gel=GEL, smp=SMP)
+        return scenes.bending_block(c["Lh"], Lv, c["xi_t"], d0_mm=d0, gel=GEL, smp=R.SMP)
+    return scenes.curling_block(Lv, c["xi_d"], Lh=c["Lh"], xi_t_mm=0.0, d0_mm=d0, gel=GEL,
+                                smp=R.SMP)
 
 
-def cyclic_interior(case, mesh, time_split=4, verbose=False):
+def cyclic_interior(case, mesh, time_split=4, hold_s=0.0, unload=False, verbose=False):
     """Rotation per layer (deg, toward the bending: -y rotation for bending blocks, +x
-    for curling columns), axial strain of the section centroid's chord, run size/time."""
+    for curling columns), axial strain of the section centroid's chord, run size/time.
+    ``hold_s`` > 0 adds a hold at pH 8, 360 K of that length (the relaxed state).
+    ``unload``: the whole ``scenes.lock_and_unload`` (cooled to 295 K at pH 8, then back
+    to pH 2), with the rotation after the actuation, the cooling and the unloading in
+    ``after`` (the final state's in the other entries)."""
     from solver.fem.cyclic import CyclicSolver
     from solver.fem.simulate import scene_materials, scene_mesh
     sc = case_scene(case)
     h, counts = mesh_spec(mesh)
     m = scene_mesh(sc, h, **counts)
-    proto = split_protocol(Protocol(scenes.table1().steps[:6]), time_split, sc.ref_pH)
+    base = scenes.lock_and_unload().steps if unload else scenes.table1().steps[:6]
+    proto = split_protocol(Protocol(base), time_split, sc.ref_pH)
+    marks = {6 * time_split: "actuated", 7 * time_split: "locked", 8 * time_split: "unloaded"}
+    after = {}
+    if hold_s > 0:
+        proto = Protocol(proto.steps + (Step(pH=8.0, T_K=360.0, duration_s=hold_s),))
+    ax, sign = (1, -1.0) if sc.kind == "bending" else (0, 1.0)      # curling, eccentric
     t0 = time.perf_counter()
     sol = CyclicSolver.from_mesh_layer(m, 1, scene_materials(sc), T0=proto.steps[0].T_K)
     sol.pin_bottom()
@@ -69,22 +92,70 @@ def cyclic_interior(case, mesh, time_split=4, verbose=False):
         if not s.converged:
             return dict(converged=False, message=s.message, mesh=str(mesh),
                         failed_step=k + 1)
+        if unload and k + 1 in marks:
+            after[marks[k + 1]] = float(sign * sol.rotation_deg_per_layer()[ax])
     rot = sol.rotation_deg_per_layer()
-    ax, sign = (1, -1.0) if sc.kind == "bending" else (0, 1.0)
     x = sol.deformed_nodes()
     b = sol.bottom
     c = x[b].mean(0)
     chord = np.linalg.norm(sol.Q @ c + sol.t - c)
-    return dict(converged=True, mesh=str(mesh), mesh_size_mm=h, counts=counts,
+    return dict(converged=True, mesh=str(mesh), mesh_size_mm=h, counts=counts, hold_s=hold_s,
                 rot_deg_per_layer=float(sign * rot[ax]), rotation_vector_deg=rot.tolist(),
                 strain=float(chord / sc.h_mm - 1.0), n_dofs=int(sol.ndof),
                 pin_reaction_N=float(np.abs(sol.pin_reactions()).max()),
-                wall_time_s=time.perf_counter() - t0)
+                wall_time_s=time.perf_counter() - t0, **({"after": after} if unload else {}))
+
+
+def richardson(runs):
+    """(estimate, observed order) of a + b h^p through the three finest uniform runs, or
+    (None, None) when they do not converge monotonically."""
+    from scipy.optimize import brentq
+    rs = sorted(runs, key=lambda r: -r["mesh_size_mm"])[-3:]
+    if len(rs) < 3:
+        return None, None
+    (h1, f1), (h2, f2), (h3, f3) = ((r["mesh_size_mm"], r["rot_deg_per_layer"]) for r in rs)
+    q = (f1 - f2) / (f2 - f3) if f2 != f3 else math.inf
+    if not (q > 0 and math.isfinite(q)):
+        return None, None
+
+    def g(p):
+        return (h1 ** p - h2 ** p) / (h2 ** p - h3 ** p) - q
+    try:
+        p = brentq(g, 0.2, 8.0)
+    except ValueError:
+        return None, None
+    b = (f2 - f3) / (h2 ** p - h3 ** p)
+    return f3 - b * h3 ** p, p
+
+
+def reference(law="svk"):
+    """The interiors for ``tests/data/fem_reference.json``: per case its uniform-mesh runs
+    (Table 1's actuation, no hold) and their Richardson estimate; None without results."""
+    p = R.results_path("cyclic_interior", law)
+    if not p.exists():
+        return None
+    res = json.loads(p.read_text())
+    out = {"command": "python -m experiments.cyclic_interior"
+                      + ("" if law == "svk" else f" --smp-law {law}"),
+           "history": "Table 1 steps 1-6 (pH 3 ... 8 at 360 K, 1 h each) as 4 ramps per step"}
+    for case in ("2x16", "C1x16"):
+        runs = [r for k, r in res.items() if k.startswith(case + "@") and "/" not in r["mesh"]
+                and r.get("converged") and not r.get("hold_s") and "after" not in r]
+        unl = sorted((r for k, r in res.items() if k.startswith(case + "@")
+                      and k.endswith("+unload") and r.get("converged")),
+                     key=lambda r: -r["mesh_size_mm"])
+        if not runs:
+            continue
+        runs.sort(key=lambda r: -r["mesh_size_mm"])
+        est, order = richardson(runs)
+        out[case] = {"runs": runs, "estimate": est, "observed_order": order,
+                     "unload_runs": unl}
+    return out
 
 
 def long_cached(case, mesh):
     """The long block's interior at ``mesh`` from rom_vs_fem's FEM cache (svk), or None."""
-    p = RESULTS / "rom_vs_fem_fem_cache.json"
+    p = R.results_path("rom_vs_fem_fem_cache")
     if not p.exists():
         return None
     c = json.loads(p.read_text())
@@ -98,26 +169,36 @@ def long_cached(case, mesh):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--cases", nargs="*", default=list(CASES))
+    ap.add_argument("--cases", nargs="*", default=["2x16", "C1x16"])
     ap.add_argument("--meshes", nargs="*", default=["3", "2.5", "2", "1.5"])
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--unload", action="store_true",
+                    help="the whole lock_and_unload protocol (keys case@mesh+unload)")
     ap.add_argument("--verbose", action="store_true")
-    ap.add_argument("--out", default=str(RESULTS / "cyclic_interior.json"))
+    ap.add_argument("--smp-law", default="svk", choices=list(R.STRAIN_LAWS))
+    ap.add_argument("--out", default=None,
+                    help="default experiments/results/cyclic_interior[_<smp law>].json")
     a = ap.parse_args(argv)
-    out = Path(a.out)
+    R.set_smp_law(a.smp_law)
+    out = Path(a.out) if a.out else R.results_path("cyclic_interior")
     res = json.loads(out.read_text()) if out.exists() else {}
     for case in a.cases:
         for ms in a.meshes:
             mesh = float(ms) if "/" not in ms else ms
-            key = f"{case}@{ms}"
+            key = f"{case}@{ms}" + ("+unload" if a.unload else "")
             if key not in res or not res[key].get("converged"):
-                res[key] = cyclic_interior(case, mesh, verbose=a.verbose)
-                out.write_text(json.dumps(res, indent=1))
+                res[key] = cyclic_interior(case, mesh, unload=a.unload, verbose=a.verbose)
+                # merge into the file as it is now (another run may have added entries)
+                disk = json.loads(out.read_text()) if out.exists() else {}
+                disk[key] = res[key]
+                out.write_text(json.dumps(disk, indent=1))
             r = res[key]
             line = f"{key:>12}: "
             if r["converged"]:
                 line += (f"{r['rot_deg_per_layer']:.5f} deg/layer, strain {r['strain']:.5f}, "
                          f"{r['n_dofs']} DOFs, {r['wall_time_s']:.0f} s")
+                if "after" in r:
+                    line += " (" + ", ".join(f"{w} {v:.5f}" for w, v in r["after"].items()) + ")"
             else:
                 line += f"FAILED at step {r['failed_step']}: {r['message']}"
             if a.check and not isinstance(mesh, str):
@@ -125,6 +206,11 @@ def main(argv=None):
                 if ref is not None:
                     line += f"  | long block {ref:.5f}"
             print(line, flush=True)
+    ref = reference(a.smp_law) if not a.out else None
+    for case in (ref or {}):
+        if isinstance(ref[case], dict) and ref[case].get("estimate") is not None:
+            print(f"{case}: Richardson estimate {ref[case]['estimate']:.5f} deg/layer "
+                  f"(observed order {ref[case]['observed_order']:.2f})")
 
 
 if __name__ == "__main__":

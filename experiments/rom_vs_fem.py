@@ -594,11 +594,21 @@ def set_smp_law(law):
 
 
 def mesh_spec(m):
-    """(mesh size mm, division counts) of a mesh entry of ``CASES`` (a size or "h/grK")."""
-    if isinstance(m, str) and "/gr" in m:
-        h, k = m.split("/gr")
-        return float(h), {"n_gel_radial": int(k)}
-    return float(m), {}
+    """(mesh size mm, division counts) of a mesh entry of ``CASES``: a size or
+    "h[/grK][/wrK][/ncK][/nzK][/trD]", overriding ``build_block_mesh``'s n_gel_radial,
+    n_wall_radial, n_circ, nz_per_layer, transition_mm (D mm high sawtooth transition
+    layers)."""
+    if not isinstance(m, str):
+        return float(m), {}
+    h, *opts = m.split("/")
+    counts = {}
+    for o in opts:
+        key = {"gr": "n_gel_radial", "wr": "n_wall_radial", "nc": "n_circ",
+               "nz": "nz_per_layer", "tr": "transition_mm"}.get(o[:2])
+        if key is None:
+            raise ValueError(f"mesh entry {m!r}: unknown option {o!r} (grK, wrK, ncK, nzK, trD)")
+        counts[key] = float(o[2:]) if key == "transition_mm" else int(o[2:])
+    return float(h), counts
 
 
 def fem_key(case, m):
@@ -867,6 +877,8 @@ def write_reference(cache, cases, meshes, path, argv, periodic=None, periodic_bl
     ref["periodic_column"] = periodic
     ref["periodic_column_core_size"] = periodic_d
     ref["long_block"] = long_block
+    from .cyclic_interior import reference as cyclic_reference
+    ref["cyclic_interior"] = cyclic_reference("svk")
     ref["periodic_block"] = periodic_block
     ref["neo_hookean"] = neo_hookean
     path = Path(path)
@@ -1001,13 +1013,15 @@ def main(argv=None):
 def nh_reference(pmeshes):
     """The section-law references of the neo-Hookean SMP law (its FEM cache, from
     ``--smp-law neo_hookean``): periodic column and long blocks; None if not run."""
+    from .cyclic_interior import reference as cyclic_reference
     p = results_path("rom_vs_fem_fem_cache", "neo_hookean")
     if not p.exists():
         return None
     c = json.loads(p.read_text())
     return {"smp": {"preset": "liu", "strain_law": "neo_hookean"},
             "periodic_column": [c[f"periodic@{h:g}"] for h in pmeshes if f"periodic@{h:g}" in c],
-            "long_block": long_block_reference(c)}
+            "long_block": long_block_reference(c),
+            "cyclic_interior": cyclic_reference("neo_hookean")}
 
 
 if __name__ == "__main__":

@@ -490,7 +490,8 @@ def build_block_mesh(cells, *, mesh_size_mm: float, outer: str = "square",
                      n_wall_radial: int | None = None, nz_per_layer: int | None = None,
                      D_mm: float | None = None, h_mm: float | None = None,
                      max_elements: int = 20_000_000,
-                     interface: str = "transition") -> HexMesh:
+                     interface: str = "transition",
+                     transition_mm: float | None = None) -> HexMesh:
     """Structured O-grid hex mesh of a block of unit cells.
 
     Parameters
@@ -520,6 +521,11 @@ def build_block_mesh(cells, *, mesh_size_mm: float, outer: str = "square",
         own bottom/top section within its first/last element layer (needs
         ``nz_per_layer >= 3``, else falls back); ``"below"`` takes the cell below's
         section and warns.
+    transition_mm : height of those first / last element layers (default: uniform
+        layers, h / nz_per_layer). The transition is a geometric error of order its
+        height (the sharp sawtooth is the limit), so a thin one decouples it from the
+        mesh size: the other element layers share the rest of the layer uniformly.
+        Only where ``interface='transition'`` applies; 0 < transition_mm < h / 3.
     """
     interface = check_choice("interface", interface, {"transition", "below"})
     outer = check_choice("outer", outer, {"square", "circle"})
@@ -603,8 +609,12 @@ def build_block_mesh(cells, *, mesh_size_mm: float, outer: str = "square",
     n2 = sec.n2
     nzt = Lv * nz
     tt = np.arange(nz) / nz
-    z = np.arange(nzt + 1) * (h / nz)
-    z[-1] = Lv * h
+    zl = np.arange(nz) * (h / nz)                 # element levels within a layer
+    if transition and transition_mm is not None:
+        dlt = check_scalar("transition_mm", transition_mm, 0.0, h / 3.0, lo_open=True,
+                           hi_open=True)
+        zl = np.concatenate([[0.0], dlt + (h - 2 * dlt) * np.arange(nz - 1) / (nz - 2)])
+    z = np.concatenate([j * h + zl for j in range(Lv)] + [[Lv * h]])
 
     node_blocks, gid = [], np.empty((Lh, nzt + 1, n2), dtype=np.int64)
     n_next = 0
