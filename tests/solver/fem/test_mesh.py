@@ -433,3 +433,21 @@ def test_layer_interface_transition_for_stacked_asymmetric_frustums():
     assert v[m.region == GEL].sum() == pytest.approx(3 * frustum, rel=0.03)
     with pytest.raises(ValueError, match="nz_per_layer"):
         build_block_mesh(cells, mesh_size_mm=5.0, nz_per_layer=2)
+
+
+def test_transition_layers_of_given_height():
+    """``transition_mm``: the sawtooth's transition element layers are that high, the
+    others share the rest of the layer."""
+    cells = [dict(column=0, layer=j, d_bottom_mm=16.0, d_top_mm=17.0,
+                  offset_bottom_mm=(0.0, 0.0), offset_top_mm=(0.0, 0.5)) for j in range(3)]
+    for t in (1.0, 0.5, 0.25):
+        m = build_block_mesh(cells, mesh_size_mm=1.0, nz_per_layer=5, transition_mm=t)
+        assert m.corner_jacobians().min() > 0.0
+        z = np.unique(np.round(m.nodes[:, 2], 9))
+        np.testing.assert_allclose(z[:6], [0.0, t, t + (H - 2 * t) / 3,
+                                           t + 2 * (H - 2 * t) / 3, H - t, H], atol=1e-9)
+        p = m.nodes[m.gel_wall_interface]
+        at = np.isclose(p[:, 2], H + t)               # the upper cell's own bottom section
+        np.testing.assert_allclose(np.hypot(p[at, 0], p[at, 1]), 8.0, rtol=2e-2)
+    with pytest.raises(ValueError, match="transition_mm"):
+        build_block_mesh(cells, mesh_size_mm=1.0, nz_per_layer=5, transition_mm=4.0)
