@@ -59,13 +59,15 @@ def case_scene(case, Lv=3):
                                 smp=R.SMP)
 
 
-def cyclic_interior(case, mesh, time_split=4, hold_s=0.0, unload=False, verbose=False):
+def cyclic_interior(case, mesh, time_split=4, hold_s=0.0, unload=False, verbose=False,
+                    keep=None):
     """Rotation per layer (deg, toward the bending: -y rotation for bending blocks, +x
     for curling columns), axial strain of the section centroid's chord, run size/time.
     ``hold_s`` > 0 adds a hold at pH 8, 360 K of that length (the relaxed state).
     ``unload``: the whole ``scenes.lock_and_unload`` (cooled to 295 K at pH 8, then back
     to pH 2), with the rotation after the actuation, the cooling and the unloading in
-    ``after`` (the final state's in the other entries)."""
+    ``after`` (the final state's in the other entries). ``keep``: a dict that receives
+    the solver and the layer's scene (for diagnostics)."""
     from solver.fem.cyclic import CyclicSolver
     from solver.fem.simulate import scene_materials, scene_mesh
     sc = case_scene(case)
@@ -95,13 +97,27 @@ def cyclic_interior(case, mesh, time_split=4, hold_s=0.0, unload=False, verbose=
         if unload and k + 1 in marks:
             after[marks[k + 1]] = float(sign * sol.rotation_deg_per_layer()[ax])
     rot = sol.rotation_deg_per_layer()
+    if keep is not None:
+        keep.update(solver=sol, scene=sc)
     x = sol.deformed_nodes()
     b = sol.bottom
     c = x[b].mean(0)
     chord = np.linalg.norm(sol.Q @ c + sol.t - c)
+    # the section's area-weighted least-squares lateral slopes dx/dX, dy/dY (bottom face)
+    from types import SimpleNamespace
+    from solver.fem.simulate import _face_quads, plane_weights
+    q = _face_quads(SimpleNamespace(nodes=sol.nodes, hexes=sol.hexes, h_mm=sc.h_mm), sc.h_mm)
+    nodes, w = plane_weights(sol.nodes, q)
+    X = sol.nodes[nodes]
+    slopes = []
+    for k in (0, 1):
+        d = X[:, k] - (w * X[:, k]).sum() / w.sum()
+        e = x[nodes, k] - (w * x[nodes, k]).sum() / w.sum()
+        slopes.append(float((w * d * e).sum() / (w * d * d).sum()))
     return dict(converged=True, mesh=str(mesh), mesh_size_mm=h, counts=counts, hold_s=hold_s,
                 rot_deg_per_layer=float(sign * rot[ax]), rotation_vector_deg=rot.tolist(),
-                strain=float(chord / sc.h_mm - 1.0), n_dofs=int(sol.ndof),
+                strain=float(chord / sc.h_mm - 1.0), lateral_slope=slopes,
+                n_dofs=int(sol.ndof),
                 pin_reaction_N=float(np.abs(sol.pin_reactions()).max()),
                 wall_time_s=time.perf_counter() - t0, **({"after": after} if unload else {}))
 

@@ -101,6 +101,7 @@ class CyclicSolver(FEMSolver):
         self._red_ls = None
         self._red_pattern = None
         self.last_cut = None                 # (force (3,), moment (3,)) across the cut
+        self._a1 = 1.0                       # set by solve_step per attempt
 
     @classmethod
     def from_mesh_layer(cls, mesh, layer, materials, **kw):
@@ -233,6 +234,7 @@ class CyclicSolver(FEMSolver):
         Ut[:] = self.U
         at[:] = self.alpha
         Q, t = self.Q.copy(), self.t.copy()
+        self._Qt, self._tt = Q, t
         gl = self._gl0 if self._gl_target is None else self._gl_target
         gl = self._gl0 + self._a1 * (gl - self._gl0)
         idx, nm = self._reduced_map()
