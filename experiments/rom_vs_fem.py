@@ -77,7 +77,7 @@ CASES = {
     "B2x8": dict(kind="bending", Lh=2, Lv=8, xi_t=1.0, meshes=(3.0, "3/gr2")),
     "B2x4t05": dict(kind="bending", Lh=2, Lv=4, xi_t=0.5, meshes=(2.5, "2.5/gr2")),
     "B3x2t05": dict(kind="bending", Lh=3, Lv=2, xi_t=0.5, meshes=(3.5, 3.0)),
-    "C1x4d1": dict(kind="curling", Lh=1, Lv=4, xi_t=0.0, xi_d=1.0, meshes=(1.5, "1.5/gr3")),
+    "C1x4d1": dict(kind="curling", Lh=1, Lv=4, xi_t=0.0, xi_d=1.0, meshes=("1.5/gr3", 1.0)),
     "C2x2d05": dict(kind="curling", Lh=2, Lv=2, xi_t=0.5, xi_d=0.5, meshes=(3.5, 3.0)),
 }
 #: blocks of two or more columns do not converge on fine meshes through pH 7 -> 8 and
@@ -789,11 +789,16 @@ def print_tables(tab):
 def interior_corrected(tab, cache):
     """Estimate (not a test reference): each two-column bending case's ROM error
     against its FEM reference with the lower Lv - 1 layers' share of the reference angle
-    corrected by the guarded long block's interior mesh error, from the reference's
-    mesh to the finest guarded one (``long2x16g@...``); the same correction (the locked
-    rod's) after unloading. Returns {case: row}, {} without guarded runs."""
-    g = {r["mesh_size_mm"]: r["rot_deg_per_layer"] for k, r in cache.items()
-         if k.startswith("long2x16g@") and r.get("converged")}
+    corrected by the long block's interior mesh error, from the reference's mesh to the
+    finest run of the cyclic layer (``cyclic_interior``, 2 x 16) or else of the guarded
+    block (``long2x16g@...``); the same correction (the locked rod's) after unloading.
+    Returns {case: row}, {} without such runs."""
+    from .cyclic_interior import reference as cyclic_reference
+    cyc = (cyclic_reference(SMP_LAW) or {}).get("2x16", {}).get("runs", [])
+    g = {r["mesh_size_mm"]: r["rot_deg_per_layer"] for r in cyc}
+    if not g:
+        g = {r["mesh_size_mm"]: r["rot_deg_per_layer"] for k, r in cache.items()
+             if k.startswith("long2x16g@") and r.get("converged")}
     if not g:
         return {}
     fine = g[min(g)]

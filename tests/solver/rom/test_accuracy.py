@@ -37,11 +37,12 @@ ROM_SUBSTEPS = 24
 #: (case, protocol, quantity) -> measured relative error of the ROM (at the time of
 #: writing; see experiments/rom_vs_fem.py for the table and what would close the gap)
 #: Why (measured; experiments/rom_vs_fem.py prints the table, the issue note has it):
-#: the section law itself is close (long-block interior rotation within 0.5 % of the
-#: FEM's 1.5 mm run, 0.1 % of its extrapolation, test_interior_rotation_matches_long_block_
-#: fem; curling column 4.0 % low), the misses are the ends. (The two-column references'
-#: own interiors, at 2.5 / 3 mm, turn 1.3 / 2.0 % less than at 1.5 mm: a share of
-#: their misses after Table 1 is the reference's; see the issue note.) The FEM's bending angle is the least-squares plane of the whole top
+#: the section law itself is close for the bending blocks (long 2 x 16 interior rotation
+#: 1.1 % below the FEM's cyclic layer at 0.75 mm, test_interior_rotation_matches_long_
+#: block_fem; its locking and unloading within 0.2 %; the curling column's interior 6.6 %
+#: low), the misses are the ends. (The two-column references' own interiors, at 2.5 / 3
+#: mm, turn 1.7 / 2.3 % less than at 0.75 mm: a share of their misses after Table 1 is
+#: the reference's; see the issue note.) The FEM's bending angle is the least-squares plane of the whole top
 #: face, which carries the gels' free-top bulge (2.5 mm above the wall top at pH 8,
 #: 0.15 mm after unloading); without its end zones the ROM's angle barely changes on
 #: unloading (locked: B2x4 1.349 -> 1.340 deg) while the FEM's face drops 1.396 -> 0.994
@@ -70,8 +71,8 @@ KNOWN_MISSES: dict[tuple[str, str, str], float] = {
     ("B2x4", "table1", "angle"): 0.038,
     ("B2x8", "table1", "angle"): 0.032,
     ("B2x4t05", "table1", "angle"): 0.064,
-    ("C1x4d1", "table1", "angle"): 0.050,
-    ("C1x4d1", "unload", "angle"): 0.069,
+    ("C1x4d1", "table1", "angle"): 0.047,
+    ("C1x4d1", "unload", "angle"): 0.078,
 }
 
 def _ref(key):
@@ -234,58 +235,118 @@ def _interior_rotation(reference_lever_arms=False, smp=None):
     return math.degrees(-m.curvature_per_mm()[0, 0, 8, 1] * sc.h_mm)
 
 
-@pytest.mark.parametrize("law", ["svk", pytest.param("neo_hookean", marks=pytest.mark.xfail(
-    strict=True, reason="neo-Hookean SMP: ROM 0.4641 deg/layer, 3.2 % below the FEM's 0.4792 "
-    "(2 mm run 0.4769 x the rollers cell's mesh trend 1.005 to 1.5 mm; 0.4665 / 0.4711 / "
-    "0.4735 at 3.5 / 3 / 2.5 mm); the svk law's is within 0.5 %"))])
+def _rom_interior(sc, elements_per_unit=4, unload=False):
+    """The ROM's interior rotation (deg/layer, toward the bending) of a long column ``sc``
+    on the FEM runs' load history, Table 1's steps 1-6 (1 h each, pH 3 ... 8 at 360 K) as
+    4 sub-ramps each (``experiments.cyclic_interior``): the turn between the chords of
+    its two middle units. ``unload``: go on through the cooling to 295 K (pH 8) and the
+    unloading to pH 2 (``scenes.lock_and_unload``, 4 ramps each) and return the rotations
+    after the actuation, the cooling and the unloading."""
+    from solver.rom import RomModel
+    m = RomModel(sc, equilibrium=True, section_law="compliant",
+                 elements_per_unit=elements_per_unit)
+    split = 4
+    e, j = elements_per_unit, sc.Lv // 2
+
+    def rot():
+        d = np.diff(m.node_positions_mm()[0, 0], axis=0)
+        ang = np.degrees(np.arctan2(d[:, 1 if sc.kind == "curling" else 0], d[:, 2]))
+        return float(-(ang[j * e:(j + 1) * e].mean() - ang[(j - 1) * e:j * e].mean()))
+
+    for p in np.linspace(sc.ref_pH, 8.0, 6 * split + 1)[1:]:
+        assert m.step(float(p), 360.0, 3600.0 / split).ok
+    if not unload:
+        return rot()
+    out = [rot()]
+    for T in np.linspace(360.0, 295.0, split + 1)[1:]:
+        assert m.step(8.0, float(T), 3600.0 / split).ok
+    out.append(rot())
+    for p in np.linspace(8.0, 2.0, split + 1)[1:]:
+        assert m.step(float(p), 295.0, 3600.0 / split).ok
+    out.append(rot())
+    return out
+
+
+def _cyclic_ref(law, case):
+    """The FEM's interior of ``case`` ("2x16", "C1x16") from one cyclic-periodic layer
+    (``experiments.cyclic_interior``): (finest run, all runs, Richardson estimate)."""
+    cyc = (REF.get("cyclic_interior") if law == "svk"
+           else _ref("neo_hookean").get("cyclic_interior")) or {}
+    e = cyc.get(case) or {}
+    assert e.get("runs"), (f"no cyclic-layer runs of {case} ({law}) in {REF_PATH}: run "
+                           f"python -m experiments.cyclic_interior, then {REGEN}")
+    return min(e["runs"], key=lambda r: r["mesh_size_mm"]), e["runs"], e.get("estimate")
+
+
+def test_cyclic_layer_reproduces_the_long_blocks_interior():
+    """The two FEM readings of a long column's interior agree where both ran: one
+    cyclic-periodic layer against the middle layers of the 16-layer blocks (unguarded or
+    with the guard on their top layer), same mesh and history."""
+    lb = _ref("long_block")
+    for case, runs in (("2x16", lb["runs"] + lb.get("guarded_runs", [])),
+                       ("C1x16", lb["curl_runs"])):
+        _, cyc, _ = _cyclic_ref("svk", case)
+        by_mesh = {r["mesh_size_mm"]: r["rot_deg_per_layer"] for r in cyc}
+        both = [(by_mesh[r["mesh_size_mm"]], r["rot_deg_per_layer"]) for r in runs
+                if r["mesh_size_mm"] in by_mesh]
+        assert both, case
+        for c, lng in both:
+            assert c == pytest.approx(lng, rel=2e-4), (case, c, lng)
+
+
+@pytest.mark.parametrize("law", ["svk", "neo_hookean"])
 def test_interior_rotation_matches_long_block_fem(law):
     """Section law and lever arms without end effects: the rotation rate of the
-    sections in the middle of a long 2 x 16 block (16 / 17 mm cores, pH 8, 360 K) from
-    the FEM against the ROM's interior rotation, with either finite-strain form of the
-    SMP law. svk: the FEM's 1.5 mm run with a neo-Hookean guard on its top layer's
-    walls (``rom_vs_fem.guarded_solver``; unguarded, the free top fails below 3 mm):
-    0.33281 / 0.33508 / 0.33779 / 0.33953 deg/layer at 3 / 2.5 / 2 / 1.5 mm, ~0.341
-    extrapolated; neo-Hookean: the finest run times the rollers cell's mesh trend."""
-    lb = _section_ref(law, "long_block")
-    rom = _interior_rotation(smp=_smp(law))
-    fem = lb["rot_deg_per_layer_estimate"]
-    assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem)
+    sections of a long 2 x 16 block (16 / 17 mm cores, Table 1's actuation) from the FEM
+    (one cyclic-periodic layer, finest mesh) against the ROM's on the same history, with
+    either finite-strain form of the SMP law. (Against the ROM fully relaxed instead,
+    as this test read until session 8, the neo-Hookean law missed by 3.2 %: the ROM's
+    rotation grows 1.3 / 2 % over a long hold, the FEM's does not.)"""
+    fine, runs, est = _cyclic_ref(law, "2x16")
+    rom = _rom_interior(scenes.bending_block(2, 16, 1.0, gel=GEL, smp=_smp(law)))
+    fem = fine["rot_deg_per_layer"]
+    assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem, est)
 
 
 @pytest.mark.parametrize("law", [
     pytest.param("svk", marks=pytest.mark.xfail(strict=True, reason=(
-        "ROM interior rotation of the curling column 0.476 deg/layer, 4.5 % below the "
-        "FEM's 0.4982 at 1.25 mm (0.4718 / 0.4886 / 0.4956 at 2.5 / 2 / 1.5 mm; ~0.5035 "
-        "extrapolated); was 17 % below before the wall's Poisson force moved to its "
-        "in-plane stress centroid; in the bent section that force sits elsewhere than "
-        "the ROM's row solve puts it (experiments/core_centroid.py --bent)"))),
+        "ROM interior rotation of the curling column 0.4756 deg/layer, 6.6 % below the "
+        "FEM's cyclic layer at 0.75 mm (0.5090; 0.4956 / 0.5034 at 1.5 / 1 mm, slow "
+        "convergence, its 0.6 mm run inverts elements at pH 7.8). Eccentric-cylinder "
+        "diagnostic (experiments/cyclic_interior.py): lever arms and axial strain exact; "
+        "the core's material centroid 0.008-0.011 mm beyond the affine image and the "
+        "core's stretch-gradient relaxation are not in the ROM"))),
     pytest.param("neo_hookean", marks=pytest.mark.xfail(strict=True, reason=(
-        "neo-Hookean SMP: ROM 0.688 deg/layer, 10.4 % below the FEM's 0.7677 at 1.5 mm "
-        "(0.7399 / 0.7586 at 2.5 / 2 mm); its wall's Poisson-force offset adds 0.070 of it "
-        "(svk: 0.056), from the NH row's offsets, about half of svk's (eccentric ring: "
-        "-0.49 against -1.06 mm per unit hole strain)")))])
+        "neo-Hookean SMP: ROM 0.688 deg/layer, 11.3 % below the FEM's cyclic layer at 1 mm "
+        "(0.7753; 0.7676 at 1.5 mm, ~0.785 extrapolated); its wall's Poisson-force offset "
+        "adds 0.070 of it (svk: 0.056), from the NH row's offsets, about half of svk's "
+        "(eccentric ring: -0.49 against -1.06 mm per unit hole strain)")))])
 def test_curling_interior_rotation_matches_long_column_fem(law):
-    """The same for a long curling column (asymmetric frustum cores, turning toward -y):
-    the ROM (4 elements per unit, chords of the middle units) against the FEM's finest
-    long-column run."""
-    runs = _section_ref(law, "long_block")["curl_runs"]
-    assert runs, f"no long curling-column runs in {REF_PATH}: regenerate with {REGEN}"
-    from solver.rom import RomModel
-    fine = min(runs, key=lambda r: r["mesh_size_mm"])
-    sc = scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL, smp=_smp(law))
-    m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
-    # the FEM run's own load history: Table 1's steps 1-6 (1 h each, pH 3 ... 8) as 4
-    # sub-ramps each (``experiments.rom_vs_fem.long_curl_interior_fem``'s time_split)
-    split = 4
-    pH = np.linspace(sc.ref_pH, 8.0, 6 * split + 1)[1:]
-    for p in pH:
-        assert m.step(float(p), 360.0, 3600.0 / split).ok
-    X = m.node_positions_mm()[0, 0]
-    d = np.diff(X, axis=0)
-    ang = np.degrees(np.arctan2(d[:, 1], d[:, 2]))
-    rom = -(ang[32:36].mean() - ang[28:32].mean())
-    assert abs(rom - fine["rot_deg_per_layer"]) < ANGLE_TOL * fine["rot_deg_per_layer"], (
-        rom, fine["rot_deg_per_layer"])
+    """The same for a long curling column (asymmetric frustum cores, turning toward -y)."""
+    fine, runs, est = _cyclic_ref(law, "C1x16")
+    rom = _rom_interior(scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL,
+                                             smp=_smp(law)))
+    fem = fine["rot_deg_per_layer"]
+    assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem, est)
+
+
+@pytest.mark.parametrize("case", ["2x16", "C1x16"])
+def test_interior_locks_and_unloads_like_the_fem(case):
+    """Shape locking in the interior: the sections' rotation after Table 1's cooling
+    (pH 8, 295 K) and after unloading to pH 2 at 295 K, over the rotation after the
+    actuation, ROM against the FEM's cyclic layer (``lock_and_unload``, finest mesh):
+    within 0.5 % (a lost lock would drop the unloaded ratio toward 0; measured FEM /
+    ROM at 2 mm: 2 x 16 1.0046 / 1.0040 and 0.9967 / 0.9978)."""
+    _, runs, _ = _cyclic_ref("svk", case)
+    unl = (REF.get("cyclic_interior") or {}).get(case, {}).get("unload_runs")
+    assert unl, f"no lock_and_unload cyclic runs of {case} in {REF_PATH}"
+    fem = min(unl, key=lambda r: r["mesh_size_mm"])["after"]
+    sc = (scenes.bending_block(2, 16, 1.0, gel=GEL, smp=REF["smp"]) if case == "2x16" else
+          scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL, smp=REF["smp"]))
+    act, locked, unloaded = _rom_interior(sc, unload=True)
+    for name, r in (("locked", locked), ("unloaded", unloaded)):
+        f = fem[name] / fem["actuated"]
+        assert abs(r / act - f) < 0.005, (name, r / act, f)
 
 
 def test_lever_arms_follow_the_frame_lateral_stretch():
