@@ -14,7 +14,49 @@ as the long blocks) on the middle layer of a 3-layer block of the same cells (th
 curling column's sawtooth interface sections, as in its long mesh). ``--check`` also
 prints the long blocks' cached interiors at the same meshes beside it. Results to
 ``experiments/results/cyclic_interior.json`` (merged per case and mesh: an existing
-entry is kept, so meshes can be added run by run).
+entry is kept, so meshes can be added run by run). ``--unload`` runs the whole
+``scenes.lock_and_unload`` (keys ``case@mesh+unload``), ``--smp-law neo_hookean`` the
+other finite-strain form (``cyclic_interior_neo_hookean.json``).
+
+Measured (Table 1's actuation, deg/layer; session 8):
+
+* It is the long blocks' interior: at equal mesh the 16-layer runs' middle layers give
+  0.33281 / 0.33508 / 0.33779 / 0.33953 (2 x 16, 3 - 1.5 mm) and 0.47177 / 0.48855 /
+  0.49564 / 0.49817 (curling column, 2.5 - 1.25 mm), the cyclic layer 0.33283 / 0.33509 /
+  0.33781 / 0.33955 and 0.47177 / 0.48855 / 0.49563 / 0.49816, at 7 - 34x less cost
+  (2 x 16 at 1.5 mm: 42 s against 1082 s).
+* 2 x 16 (svk): 0.34017 / 0.34044 / 0.34080 at 1.25 / 1 / 0.75 mm; the ROM on the same
+  history 0.33697 (-1.1 %). Neo-Hookean: 0.47354 / 0.47694 / 0.47897 / 0.48040 at 2.5 /
+  2 / 1.5 / 1 mm (~0.4815 extrapolated, order 2.0), ROM 0.47333 (-1.5 %).
+* Curling column (svk): 0.50343 / 0.50898 at 1 / 0.75 mm, still rising (its 0.6 mm run
+  inverts elements at pH 7.8); ROM 0.47558 (-6.6 %). Neo-Hookean 0.77534 at 1 mm (~0.785),
+  ROM 0.68791 (-11.3 %). The slow convergence is spread over every direction (1.5 mm,
+  0.49563: twice the wall elements +0.0036, twice around +0.0034, twice along z +0.0021,
+  twice the gel's radially +0.0006; the gel on incompatible modes +0.0023); thinner
+  sawtooth transition layers (``--meshes 1.5/tr0.25``) turn less (0.49265 / 0.48766 /
+  0.48121 with 0.5 / 0.25 / 0.125 mm), so the transition is not what rises.
+* Where the ROM's curling error comes from (1.5 mm unless said; ROM on the same history):
+  it grows with the core (xi_d 0.5 / 1 / 1.5: -3.8 / -4.0 / -4.8 %; 14 mm cores -0.8 %)
+  and is the eccentric core's, not the frustum's (``E16.5``, the curling cell's mean
+  section as a cylinder: ROM 0.4604 against 0.4825 / 0.4865 at 1.5 / 1 mm, -5.4 %). In
+  that cell the ROM's axial strain (0.11653 against 0.11642) and lever arms (lateral
+  stretch 1.1882 against the FEM's 1.1870) are right. With the wall's Poisson ratio at 0
+  (both models) the ROM is -2.5 % (0.5105 against 0.5214 / 0.5236), at 0.2 -2.7 %, at
+  0.35 -5.4 %. Two effects the ROM leaves out, sized in scratch runs (not in the code):
+  the core's material centroid sits 0.011 / 0.008 mm (nu 0 / 0.35) beyond the section's
+  affine image, toward the thin wall (the hole opens most there); moving the ROM's gel
+  points by that (and the wall's by -A_g / A_w of it) turns +3.7 / +2.5 % more (gel
+  alone +1.7 / +1.2 %). And the stretch gradient across a core, held at fixed lateral
+  state in the ROM, relaxing against the wall: its upper bound (the gradient at the
+  core's condensed tangent) +0.1 / +3.0 %. Together about what is missing; a model of
+  each from the plane-strain cell (the core's translation in its hole, the wall's
+  restraint of the gradient's in-plane mode) is the route.
+* Locking in the interior (``--unload``, 1 mm; rotation after cooling / after
+  unloading over the actuated one): 2 x 16 1.0045 / 0.9966 (ROM 1.0040 / 0.9978),
+  curling 1.0062 / 0.9966 (ROM 1.0038 / 0.9965).
+* A long hold at pH 8, 360 K (1e6 s, 2 mm) leaves the FEM's 2 x 16 rotation as it is
+  (0.33781 -> 0.33761) and turns the curling column 1.1 % more; the ROM's turn 1.2 / 1.4 %
+  more (its axial strains follow the FEM's: 0.1227 against 0.1214).
 """
 from __future__ import annotations
 

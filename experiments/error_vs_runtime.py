@@ -30,7 +30,7 @@ def case_scenes(quick: bool):
     2.5 mm and 2.5 mm with 2 gel elements radially (uniform finer meshes of blocks of two
     or more columns do not converge: the St Venant-Kirchhoff wall collapses at the shared
     wall's top; ``experiments/rom_vs_fem.py``, CASES) and a curling column (Lv 4, xi_d 1 mm)
-    on 4 / 3 / 2 / 1.5 mm and 1.5 mm with 3 gel elements radially, the finest of each
+    on 4 / 3 / 2 / 1.5 mm, 1.5 mm with 3 gel elements radially and 1 mm, the last of each
     the reference (as ``rom_vs_fem``'s); mesh entries as ``rom_vs_fem.mesh_spec``."""
     gel = fig3a_validation(0.10)
     if quick:
@@ -40,7 +40,7 @@ def case_scenes(quick: bool):
              (5.0, 4.0, 3.5, 3.0, 2.5, "2.5/gr2")),
             ("curling_block(4, 1.0, Lh=1)",
              scenes.curling_block(4, 1.0, Lh=1, xi_t_mm=0.0, gel=gel, smp="liu"),
-             (4.0, 3.0, 2.0, 1.5, "1.5/gr3"))]
+             (4.0, 3.0, 2.0, 1.5, "1.5/gr3", 1.0))]
 
 
 #: ROM options: the compliant law with its end zones (the tip measured as the FEM
