@@ -257,19 +257,16 @@ class CyclicSolver(FEMSolver):
             hist.append(rn)
             if it == 0:
                 R_ref = max(R_ref, rn)
+            # the cut's forces play the reactions' part in the tolerance
             reac = float(np.linalg.norm(R_top)) + float(np.linalg.norm(Rf[self._fixed == 1]))
-            tol = max(rtol * max(R_ref, reac),
-                      atol_rel * float(np.linalg.norm(self._fabs)),
-                      floor_rel * self._kdiag_norm * self.h_char)
+            tol = self._tolerance(rtol, atol_rel, floor_rel, max(R_ref, reac),
+                                  float(np.linalg.norm(self._fabs)))
             if rn <= tol:
                 self.last_cut = (R_top.sum(0), np.cross(a, R_top).sum(0))
                 return True, it, hist, "converged"
-            if it == max_iter:
-                return False, it, hist, f"no convergence in {max_iter} iterations"
-            if it > 1 and rn > 1e6 * max(hist[:-1]):
-                return False, it, hist, "diverged"
-            if it >= 6 and rn > hist[-2] > hist[-3] > hist[-4]:
-                return False, it, hist, "residual rising for 3 iterations"
+            stop = self._stop_reason(it, hist, max_iter)
+            if stop:
+                return False, it, hist, stop
             K = sp.csr_matrix((self._data, self._indices, self._indptr),
                               shape=(self.ndof, self.ndof))
             Kr = (T.T @ K @ T) + self._geometric(R_top, a, Q, idx, nm)

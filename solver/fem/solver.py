@@ -506,17 +506,14 @@ class FEMSolver:
             if it == 0:
                 R_ref = max(R_ref, rn)
             reac = float(np.linalg.norm(self._fint[~free]))
-            tol = max(rtol * max(R_ref, reac), atol_rel * float(np.linalg.norm(self._fabs[free])),
-                      floor_rel * self._kdiag_norm * self.h_char)
+            tol = self._tolerance(rtol, atol_rel, floor_rel, max(R_ref, reac),
+                                  float(np.linalg.norm(self._fabs[free])))
             jump = bool(np.any(duc != 0.0))
             if not jump and rn <= tol:
                 return True, it, hist, "converged"
-            if it == max_iter:
-                return False, it, hist, f"no convergence in {max_iter} iterations"
-            if it > 1 and rn > 1e6 * max(hist[:-1]):
-                return False, it, hist, "diverged"
-            if it >= 6 and rn > hist[-2] > hist[-3] > hist[-4]:
-                return False, it, hist, "residual rising for 3 iterations"
+            stop = self._stop_reason(it, hist, max_iter)
+            if stop:
+                return False, it, hist, stop
             rhs = -(self._fcond - f_a)
             rhs[~free] = 0.0
             try:
@@ -565,6 +562,25 @@ class FEMSolver:
                 return False, it + 1, hist, f"line search: {last_nb} invalid points"
             duc = (1.0 - s) * duc
         return False, max_iter, hist, "no convergence"
+
+    def _tolerance(self, rtol, atol_rel, floor_rel, R_scale, fabs_norm):
+        """The convergence tolerance (module doc): relative to R_scale (max of the first
+        residual, the loads and the reactions), to the element force scale, or the
+        round-off floor."""
+        return max(rtol * R_scale, atol_rel * fabs_norm,
+                   floor_rel * self._kdiag_norm * self.h_char)
+
+    @staticmethod
+    def _stop_reason(it, hist, max_iter):
+        """Why a not yet converged Newton iteration gives up (None: go on)."""
+        rn = hist[-1]
+        if it == max_iter:
+            return f"no convergence in {max_iter} iterations"
+        if it > 1 and rn > 1e6 * max(hist[:-1]):
+            return "diverged"
+        if it >= 6 and rn > hist[-2] > hist[-3] > hist[-4]:
+            return "residual rising for 3 iterations"
+        return None
 
     # ------------------------------------------------------- state handling
     def _snapshot(self):
