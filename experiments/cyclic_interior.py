@@ -76,6 +76,7 @@ from .rom_vs_fem import GEL, mesh_spec, split_protocol
 
 #: case -> (scene of three layers, rotation axis index, sign: + toward the bending)
 CASES = {
+    "1x16": dict(kind="bending", Lh=1, xi_t=1.0),
     "2x16": dict(kind="bending", Lh=2, xi_t=1.0),
     "C1x16": dict(kind="curling", Lh=1, xi_d=1.0),
     # variants for the ROM's trends (not long-block cases)
@@ -164,6 +165,32 @@ def cyclic_interior(case, mesh, time_split=4, hold_s=0.0, unload=False, verbose=
                 wall_time_s=time.perf_counter() - t0, **({"after": after} if unload else {}))
 
 
+def section_stiffness(case, mesh, T_K, moment_Nmm=10.0):
+    """Bending stiffness EI (N mm^2) of the section at pH 2 (unswollen) and ``T_K``: the
+    cyclic layer held 1 h at T_K under a moment ramped from 0 to ``moment_Nmm`` about the
+    bending axis (the load history of ``rom_vs_fem``'s stiffness cases, Eq. 20's tip
+    force read as the moment it puts on a section), EI = M h / (rotation per layer)."""
+    from solver.fem.cyclic import CyclicSolver
+    from solver.fem.simulate import scene_materials, scene_mesh
+    sc = case_scene(case)
+    h, counts = mesh_spec(mesh)
+    m = scene_mesh(sc, h, **counts)
+    ax = 1 if sc.kind == "bending" else 0
+    t0 = time.perf_counter()
+    sol = CyclicSolver.from_mesh_layer(m, 1, scene_materials(sc), T0=T_K)
+    sol.pin_bottom()
+    M = np.zeros(3)
+    M[ax] = moment_Nmm
+    st = sol.solve_step(pH=sc.ref_pH, T=T_K, dt=3600.0, moment_Nmm=M,
+                        loads=np.zeros((sol.n_nodes, 3)), max_cuts=12)
+    if not st.converged:
+        return dict(converged=False, message=st.message, mesh=str(mesh), T_K=T_K)
+    th = math.radians(abs(sol.rotation_deg_per_layer()[ax]))
+    return dict(converged=True, mesh=str(mesh), mesh_size_mm=h, T_K=T_K,
+                moment_Nmm=moment_Nmm, EI_Nmm2=moment_Nmm * sc.h_mm / th,
+                n_dofs=int(sol.ndof), wall_time_s=time.perf_counter() - t0)
+
+
 def richardson(runs):
     """(estimate, observed order) of a + b h^p through the three finest uniform runs, or
     (None, None) when they do not converge monotonically."""
@@ -198,7 +225,8 @@ def reference(law="svk"):
            "history": "Table 1 steps 1-6 (pH 3 ... 8 at 360 K, 1 h each) as 4 ramps per step"}
     for case in ("2x16", "C1x16"):
         runs = [r for k, r in res.items() if k.startswith(case + "@") and "/" not in r["mesh"]
-                and r.get("converged") and not r.get("hold_s") and "after" not in r]
+                and r.get("converged") and not r.get("hold_s") and "after" not in r
+                and "EI_Nmm2" not in r]
         unl = sorted((r for k, r in res.items() if k.startswith(case + "@")
                       and k.endswith("+unload") and r.get("converged")),
                      key=lambda r: -r["mesh_size_mm"])
@@ -208,6 +236,12 @@ def reference(law="svk"):
         est, order = richardson(runs)
         out[case] = {"runs": runs, "estimate": est, "observed_order": order,
                      "unload_runs": unl}
+    ei = {}
+    for k, r in res.items():
+        if "+EI@" in k and r.get("converged"):
+            ei.setdefault(k.split("@")[0], []).append(r)
+    if ei:
+        out["section_stiffness"] = ei
     return out
 
 
@@ -232,6 +266,9 @@ def main(argv=None):
     ap.add_argument("--check", action="store_true")
     ap.add_argument("--unload", action="store_true",
                     help="the whole lock_and_unload protocol (keys case@mesh+unload)")
+    ap.add_argument("--stiffness", action="store_true",
+                    help="section bending stiffness at 295 and 360 K instead (keys "
+                         "case@mesh+EI@T)")
     ap.add_argument("--verbose", action="store_true")
     ap.add_argument("--smp-law", default="svk", choices=list(R.STRAIN_LAWS))
     ap.add_argument("--out", default=None,
@@ -243,6 +280,21 @@ def main(argv=None):
     for case in a.cases:
         for ms in a.meshes:
             mesh = float(ms) if "/" not in ms else ms
+            if a.stiffness:
+                for T in (295.0, 360.0):
+                    key = f"{case}@{ms}+EI@{T:g}"
+                    if key not in res or not res[key].get("converged"):
+                        res[key] = section_stiffness(case, mesh, T)
+                        disk = json.loads(out.read_text()) if out.exists() else {}
+                        disk[key] = res[key]
+                        out.write_text(json.dumps(disk, indent=1))
+                    r = res[key]
+                    print(f"{key:>18}: EI {r.get('EI_Nmm2', float('nan')):.5g} N mm^2, "
+                          f"{r.get('wall_time_s', 0):.0f} s", flush=True)
+                g, rr = res[f"{case}@{ms}+EI@295"], res[f"{case}@{ms}+EI@360"]
+                if g.get("converged") and rr.get("converged"):
+                    print(f"{case}@{ms}: EI glassy / rubbery {g['EI_Nmm2'] / rr['EI_Nmm2']:.3f}")
+                continue
             key = f"{case}@{ms}" + ("+unload" if a.unload else "")
             if key not in res or not res[key].get("converged"):
                 res[key] = cyclic_interior(case, mesh, unload=a.unload, verbose=a.verbose)

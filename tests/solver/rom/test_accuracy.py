@@ -220,6 +220,34 @@ def test_long_column_core_size_sensitivity_matches_periodic_fem():
     assert abs(rom - fem[0]) < ANGLE_TOL * abs(fem[0]) + spread, (rom, fem)
 
 
+@pytest.mark.parametrize("Lh", [1, 2])
+def test_section_bending_stiffness_glassy_and_rubbery_matches_cyclic_fem(Lh):
+    """The section's bending stiffness EI at pH 2, 295 K and 360 K (1 h under a ramped
+    load), the FEM's cyclic layer under a moment (``cyclic_interior --stiffness``,
+    finest mesh) against the ROM's mid-height section of a 16-layer column under a tip
+    force (EI = M / curvature): each within 3 %, their ratio within 5 % (the issue's
+    stiffness target at section level; measured 0.1-0.4 %)."""
+    from solver.rom import RomModel
+    cyc = (REF.get("cyclic_interior") or {}).get("section_stiffness", {})
+    runs = cyc.get(f"{Lh}x16")
+    assert runs, f"no section-stiffness runs of {Lh}x16 in {REF_PATH}"
+    sc = scenes.bending_block(Lh, 16, 1.0, gel=GEL, smp=REF["smp"])
+    EI = {}
+    for T in (295.0, 360.0):
+        fem = min((r for r in runs if r["T_K"] == T), key=lambda r: r["mesh_size_mm"])
+        m = RomModel(sc, equilibrium=True, section_law="compliant")
+        assert m.step(sc.ref_pH, T, 0.0).ok
+        F = 0.125
+        assert m.step(sc.ref_pH, T, 3600.0, tip_force_N=(F, 0.0, 0.0)).ok
+        g = m.sec.n_el // 2
+        x = m.node_positions_mm()[0, 0]
+        rom = F * (x[-1, 2] - 0.5 * (x[g, 2] + x[g + 1, 2])) / abs(m.curvature_per_mm()[0, 0, g, 1])
+        assert abs(rom / fem["EI_Nmm2"] - 1.0) < ANGLE_TOL, (T, rom, fem["EI_Nmm2"])
+        EI[T] = (rom, fem["EI_Nmm2"])
+    ratio_rom, ratio_fem = EI[295.0][0] / EI[360.0][0], EI[295.0][1] / EI[360.0][1]
+    assert abs(ratio_rom / ratio_fem - 1.0) < STIFF_TOL, (ratio_rom, ratio_fem)
+
+
 def _interior_rotation(reference_lever_arms=False, smp=None):
     """The ROM's interior rotation (deg/layer) of the 2 x 8 block (16 / 17 mm cores)
     relaxed at pH 8, 360 K (as ``experiments.rom_vs_fem.periodic_block_rom``)."""
