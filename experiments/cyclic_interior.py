@@ -48,9 +48,12 @@ Measured (Table 1's actuation, deg/layer; session 8):
   points by that (and the wall's by -A_g / A_w of it) turns +3.7 / +2.5 % more (gel
   alone +1.7 / +1.2 %). And the stretch gradient across a core, held at fixed lateral
   state in the ROM, relaxing against the wall: its upper bound (the gradient at the
-  core's condensed tangent) +0.1 / +3.0 %. Together about what is missing; a model of
-  each from the plane-strain cell (the core's translation in its hole, the wall's
-  restraint of the gradient's in-plane mode) is the route.
+  core's condensed tangent) +0.1 / +3.0 %; but the wall restrains the gradient's
+  in-plane mode (u = c (x y, (y^2 - x^2) / 2) on the hole) 2.4x as stiffly per unit gel
+  weight as the mean mode (Dirichlet plane-strain solves of the cell), so ~0.4 of the
+  bound, ~+1.2 %. Both together ~+2.5-3.7 % of the missing 5.4 %: part of the curling
+  error is still unexplained. A model of each from the plane-strain cell (the core's
+  translation in its hole, the wall's restraint of the gradient's mode) is the route.
 * Locking in the interior (``--unload``, 1 mm; rotation after cooling / after
   unloading over the actuated one): 2 x 16 1.0045 / 0.9966 (ROM 1.0040 / 0.9978),
   curling 1.0062 / 0.9966 (ROM 1.0038 / 0.9965).
