@@ -38,7 +38,9 @@ Measured (Table 1's actuation, deg/layer; session 8):
 * Where the ROM's curling error comes from (1.5 mm unless said; ROM on the same history):
   it grows with the core (xi_d 0.5 / 1 / 1.5: -3.8 / -4.0 / -4.8 %; 14 mm cores -0.8 %)
   and is the eccentric core's, not the frustum's (``E16.5``, the curling cell's mean
-  section as a cylinder: ROM 0.4604 against 0.4825 / 0.4865 at 1.5 / 1 mm, -5.4 %). In
+  section as a cylinder: ROM 0.4604 against 0.4825 / 0.4865 / 0.4878 at 1.5 / 1 / 0.75
+  mm, -5.6 %; this cell converges, so the curling column's slow convergence is its
+  sawtooth's). In
   that cell the ROM's axial strain (0.11653 against 0.11642) and lever arms (lateral
   stretch 1.1882 against the FEM's 1.1870) are right. With the wall's Poisson ratio at 0
   (both models) the ROM is -2.5 % (0.5105 against 0.5214 / 0.5236), at 0.2 -2.7 %, at
