@@ -7,7 +7,12 @@ layer with the cyclic constraint (top face = rigid map of the bottom face, free 
 is that interior with no ends: the map's rotation angle is the rotation per layer.
 
     python -m experiments.cyclic_interior [--cases 2x16 C1x16] [--meshes 3 2.5 2 1.5 1]
-        [--check] [--out FILE.json]
+        [--check] [--unload | --stiffness] [--smp-law neo_hookean] [--out FILE.json]
+
+(the test reference's runs: the default cases on 3 ... 0.75 mm, ``--unload`` on 2 / 1.5 /
+1 mm, ``--smp-law neo_hookean`` on 2.5 ... 1 mm, ``--stiffness --cases 1x16 2x16`` on 3 ...
+1 mm, ``--cases 2t05 3t05 C1d1c14 --meshes 1.5 1``; about 40 min in all, most of it the
+0.75 mm runs)
 
 Each case runs Table 1's actuation (steps 1-6: pH 3 ... 8 at 360 K, 4 ramps per step,
 as the long blocks) on the middle layer of a 3-layer block of the same cells (the
@@ -56,6 +61,10 @@ Measured (Table 1's actuation, deg/layer; session 8):
   bound, ~+1.2 %. Both together ~+2.5-3.7 % of the missing 5.4 %: part of the curling
   error is still unexplained. A model of each from the plane-strain cell (the core's
   translation in its hole, the wall's restraint of the gradient's mode) is the route.
+* Other sections (ROM on the same history): two / three columns with xi_t = 0.5 0.16338 /
+  0.16397 and 0.20689 / 0.20735 at 1.5 / 1 mm (ROM 0.16516, +0.7 %; 0.20766, +0.1 %); a
+  curling column of 14 mm cores 0.34210 / 0.34621 (ROM 0.33936, -2.0 %, its FEM still
+  rising 1.2 % from 1.5 to 1 mm).
 * Locking in the interior (``--unload``, 1 mm; rotation after cooling / after
   unloading over the actuated one): 2 x 16 1.0045 / 0.9966 (ROM 1.0040 / 0.9978),
   curling 1.0062 / 0.9966 (ROM 1.0038 / 0.9965).
@@ -93,6 +102,10 @@ CASES = {
     # eccentric cylinder (experiments/eccentric_column): the curling cell's mean section
     "E16.5": dict(kind="eccentric", d=16.5, offset=0.25),
 }
+
+
+#: the variants the tests check the ROM's interior against (other xi_t, Lh, core size)
+VARIANTS = ("2t05", "3t05", "C1d1c14")
 
 
 def case_scene(case, Lv=3):
@@ -241,6 +254,16 @@ def reference(law="svk"):
         est, order = richardson(runs)
         out[case] = {"runs": runs, "estimate": est, "observed_order": order,
                      "unload_runs": unl}
+    var = {}
+    for case in VARIANTS:
+        runs = sorted((r for k, r in res.items() if k.startswith(case + "@")
+                       and "/" not in r["mesh"] and r.get("converged") and not r.get("hold_s")
+                       and "after" not in r and "EI_Nmm2" not in r),
+                      key=lambda r: -r["mesh_size_mm"])
+        if runs:
+            var[case] = {"spec": CASES[case], "runs": runs}
+    if var:
+        out["variants"] = var
     ei = {}
     for k, r in res.items():
         if "+EI@" in k and r.get("converged"):

@@ -336,6 +336,27 @@ def test_interior_rotation_matches_long_block_fem(law):
     assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem, est)
 
 
+@pytest.mark.parametrize("case", ["2t05", "3t05", "C1d1c14"])
+def test_interior_rotation_of_other_sections_matches_cyclic_fem(case):
+    """The same check on other sections of the family: two and three columns with
+    xi_t = 0.5 (16 / 16.5 / 17 mm cores) and a curling column of 14 mm cores (its wall
+    twice as thick as the 16 mm column's thinnest); the FEM's cyclic layer, finest mesh."""
+    var = (REF.get("cyclic_interior") or {}).get("variants", {})
+    e = var.get(case)
+    assert e and e["runs"], f"no cyclic-layer runs of {case} in {REF_PATH}"
+    sp = e["spec"]
+    fine = min(e["runs"], key=lambda r: r["mesh_size_mm"])
+    if sp["kind"] == "bending":
+        sc = scenes.bending_block(sp["Lh"], 16, sp["xi_t"], d0_mm=sp.get("d0", 16.0),
+                                  gel=GEL, smp=REF["smp"])
+    else:
+        sc = scenes.curling_block(16, sp["xi_d"], Lh=sp["Lh"], xi_t_mm=0.0,
+                                  d0_mm=sp.get("d0", 16.0), gel=GEL, smp=REF["smp"])
+    rom = _rom_interior(sc)
+    fem = fine["rot_deg_per_layer"]
+    assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem)
+
+
 @pytest.mark.parametrize("law", [
     pytest.param("svk", marks=pytest.mark.xfail(strict=True, reason=(
         "ROM interior rotation of the curling column 0.4756 deg/layer, 6.6 % below the "
