@@ -88,7 +88,7 @@ from solver.scenes import Protocol, Step
 from . import rom_vs_fem as R
 from .rom_vs_fem import GEL, mesh_spec, split_protocol
 
-#: case -> (scene of three layers, rotation axis index, sign: + toward the bending)
+#: case -> the cells of its layer (``case_scene`` builds the 3-layer block)
 CASES = {
     "1x16": dict(kind="bending", Lh=1, xi_t=1.0),
     "2x16": dict(kind="bending", Lh=2, xi_t=1.0),
@@ -120,6 +120,18 @@ def case_scene(case, Lv=3):
                                 smp=R.SMP)
 
 
+def layer_solver(sc, mesh, T0_K):
+    """The pinned ``CyclicSolver`` of the middle layer of the 3-layer block ``sc`` on the
+    mesh entry ``mesh`` (``rom_vs_fem.mesh_spec``), the scene's materials, at T0_K."""
+    from solver.fem.cyclic import CyclicSolver
+    from solver.fem.simulate import scene_materials, scene_mesh
+    h, counts = mesh_spec(mesh)
+    sol = CyclicSolver.from_mesh_layer(scene_mesh(sc, h, **counts), 1, scene_materials(sc),
+                                       T0=T0_K)
+    sol.pin_bottom()
+    return sol
+
+
 def cyclic_interior(case, mesh, time_split=4, hold_s=0.0, unload=False, verbose=False,
                     keep=None):
     """Rotation per layer (deg, toward the bending: -y rotation for bending blocks, +x
@@ -129,11 +141,8 @@ def cyclic_interior(case, mesh, time_split=4, hold_s=0.0, unload=False, verbose=
     to pH 2), with the rotation after the actuation, the cooling and the unloading in
     ``after`` (the final state's in the other entries). ``keep``: a dict that receives
     the solver and the layer's scene (for diagnostics)."""
-    from solver.fem.cyclic import CyclicSolver
-    from solver.fem.simulate import scene_materials, scene_mesh
     sc = case_scene(case)
     h, counts = mesh_spec(mesh)
-    m = scene_mesh(sc, h, **counts)
     base = scenes.lock_and_unload().steps if unload else scenes.table1().steps[:6]
     proto = split_protocol(Protocol(base), time_split, sc.ref_pH)
     marks = {6 * time_split: "actuated", 7 * time_split: "locked", 8 * time_split: "unloaded"}
@@ -142,8 +151,7 @@ def cyclic_interior(case, mesh, time_split=4, hold_s=0.0, unload=False, verbose=
         proto = Protocol(proto.steps + (Step(pH=8.0, T_K=360.0, duration_s=hold_s),))
     ax, sign = (1, -1.0) if sc.kind == "bending" else (0, 1.0)      # curling, eccentric
     t0 = time.perf_counter()
-    sol = CyclicSolver.from_mesh_layer(m, 1, scene_materials(sc), T0=proto.steps[0].T_K)
-    sol.pin_bottom()
+    sol = layer_solver(sc, mesh, proto.steps[0].T_K)
     zero = np.zeros((sol.n_nodes, 3))
     for k, st in enumerate(proto.steps):
         s = sol.solve_step(pH=float(st.pH), T=float(st.T_K), dt=st.duration_s, loads=zero,
@@ -170,11 +178,7 @@ def cyclic_interior(case, mesh, time_split=4, hold_s=0.0, unload=False, verbose=
     q = _face_quads(SimpleNamespace(nodes=sol.nodes, hexes=sol.hexes, h_mm=sc.h_mm), sc.h_mm)
     nodes, w = plane_weights(sol.nodes, q)
     X = sol.nodes[nodes]
-    slopes = []
-    for k in (0, 1):
-        d = X[:, k] - (w * X[:, k]).sum() / w.sum()
-        e = x[nodes, k] - (w * x[nodes, k]).sum() / w.sum()
-        slopes.append(float((w * d * e).sum() / (w * d * d).sum()))
+    slopes = [R.lateral_slope(X[:, k], x[nodes, k], w) for k in (0, 1)]
     return dict(converged=True, mesh=str(mesh), mesh_size_mm=h, counts=counts, hold_s=hold_s,
                 rot_deg_per_layer=float(sign * rot[ax]), rotation_vector_deg=rot.tolist(),
                 strain=float(chord / sc.h_mm - 1.0), lateral_slope=slopes,
@@ -188,15 +192,11 @@ def section_stiffness(case, mesh, T_K, moment_Nmm=10.0):
     cyclic layer held 1 h at T_K under a moment ramped from 0 to ``moment_Nmm`` about the
     bending axis (the load history of ``rom_vs_fem``'s stiffness cases, Eq. 20's tip
     force read as the moment it puts on a section), EI = M h / (rotation per layer)."""
-    from solver.fem.cyclic import CyclicSolver
-    from solver.fem.simulate import scene_materials, scene_mesh
     sc = case_scene(case)
-    h, counts = mesh_spec(mesh)
-    m = scene_mesh(sc, h, **counts)
+    h = mesh_spec(mesh)[0]
     ax = 1 if sc.kind == "bending" else 0
     t0 = time.perf_counter()
-    sol = CyclicSolver.from_mesh_layer(m, 1, scene_materials(sc), T0=T_K)
-    sol.pin_bottom()
+    sol = layer_solver(sc, mesh, T_K)
     M = np.zeros(3)
     M[ax] = moment_Nmm
     st = sol.solve_step(pH=sc.ref_pH, T=T_K, dt=3600.0, moment_Nmm=M,
@@ -241,25 +241,25 @@ def reference(law="svk"):
     out = {"command": "python -m experiments.cyclic_interior"
                       + ("" if law == "svk" else f" --smp-law {law}"),
            "history": "Table 1 steps 1-6 (pH 3 ... 8 at 360 K, 1 h each) as 4 ramps per step"}
+    def actuation_runs(case):       # uniform meshes, Table 1's actuation only, coarse first
+        return sorted((r for k, r in res.items() if k.startswith(case + "@")
+                       and "/" not in r["mesh"] and r.get("converged") and not r.get("hold_s")
+                       and "after" not in r and "EI_Nmm2" not in r),
+                      key=lambda r: -r["mesh_size_mm"])
+
     for case in ("2x16", "C1x16"):
-        runs = [r for k, r in res.items() if k.startswith(case + "@") and "/" not in r["mesh"]
-                and r.get("converged") and not r.get("hold_s") and "after" not in r
-                and "EI_Nmm2" not in r]
+        runs = actuation_runs(case)
         unl = sorted((r for k, r in res.items() if k.startswith(case + "@")
                       and k.endswith("+unload") and r.get("converged")),
                      key=lambda r: -r["mesh_size_mm"])
         if not runs:
             continue
-        runs.sort(key=lambda r: -r["mesh_size_mm"])
         est, order = richardson(runs)
         out[case] = {"runs": runs, "estimate": est, "observed_order": order,
                      "unload_runs": unl}
     var = {}
     for case in VARIANTS:
-        runs = sorted((r for k, r in res.items() if k.startswith(case + "@")
-                       and "/" not in r["mesh"] and r.get("converged") and not r.get("hold_s")
-                       and "after" not in r and "EI_Nmm2" not in r),
-                      key=lambda r: -r["mesh_size_mm"])
+        runs = actuation_runs(case)
         if runs:
             var[case] = {"spec": CASES[case], "runs": runs}
     if var:
@@ -285,6 +285,14 @@ def long_cached(case, mesh):
         if k in c and c[k].get("converged", True):
             return c[k]["rot_deg_per_layer"]
     return None
+
+
+def _save(out, key, entry):
+    """Merge one entry into the results file as it is now (another run may have added
+    entries since this one read it)."""
+    disk = json.loads(out.read_text()) if out.exists() else {}
+    disk[key] = entry
+    out.write_text(json.dumps(disk, indent=1))
 
 
 def main(argv=None):
@@ -313,9 +321,7 @@ def main(argv=None):
                     key = f"{case}@{ms}+EI@{T:g}"
                     if key not in res or not res[key].get("converged"):
                         res[key] = section_stiffness(case, mesh, T)
-                        disk = json.loads(out.read_text()) if out.exists() else {}
-                        disk[key] = res[key]
-                        out.write_text(json.dumps(disk, indent=1))
+                        _save(out, key, res[key])
                     r = res[key]
                     print(f"{key:>18}: EI {r.get('EI_Nmm2', float('nan')):.5g} N mm^2, "
                           f"{r.get('wall_time_s', 0):.0f} s", flush=True)
@@ -326,10 +332,7 @@ def main(argv=None):
             key = f"{case}@{ms}" + ("+unload" if a.unload else "")
             if key not in res or not res[key].get("converged"):
                 res[key] = cyclic_interior(case, mesh, unload=a.unload, verbose=a.verbose)
-                # merge into the file as it is now (another run may have added entries)
-                disk = json.loads(out.read_text()) if out.exists() else {}
-                disk[key] = res[key]
-                out.write_text(json.dumps(disk, indent=1))
+                _save(out, key, res[key])
             r = res[key]
             line = f"{key:>12}: "
             if r["converged"]:

@@ -447,6 +447,14 @@ def interior_fem(sc, mesh_size_mm, time_split=4, guard_layers=0):
     return out
 
 
+def lateral_slope(X, x, w):
+    """A section's area-weighted least-squares slope dx/dX of one lateral coordinate:
+    reference X, deformed x, node weights w (``plane_weights``)."""
+    d = X - (w * X).sum() / w.sum()
+    e = x - (w * x).sum() / w.sum()
+    return float((w * d * e).sum() / (w * d * d).sum())
+
+
 def interior_metrics(sc, mesh, x):
     """The middle-layer measures of ``long_block_interior_fem`` from deformed nodes x."""
     from solver.fem.simulate import _face_quads, plane_weights, section_centroid
@@ -461,9 +469,7 @@ def interior_metrics(sc, mesh, x):
         nodes, w = plane_weights(X, q)
         _, n = section_centroid(x, (nodes, w, q))
         ang.append(math.degrees(math.atan2(n[ax], n[2])))
-        d = X[nodes, ax] - (w * X[nodes, ax]).sum() / w.sum()
-        e = x[nodes, ax] - (w * x[nodes, ax]).sum() / w.sum()
-        slopes.append(float((w * d * e).sum() / (w * d * d).sum()))
+        slopes.append(lateral_slope(X[nodes, ax], x[nodes, ax], w))
     def plane(z):        # nodes of the reference plane z, keyed by their (X, Y)
         return {(round(X[i, 0], 6), round(X[i, 1], 6)): i
                 for i in np.flatnonzero(np.abs(X[:, 2] - z) < 1e-9)}
