@@ -179,12 +179,68 @@ def cyclic_interior(case, mesh, time_split=4, hold_s=0.0, unload=False, verbose=
     nodes, w = plane_weights(sol.nodes, q)
     X = sol.nodes[nodes]
     slopes = [R.lateral_slope(X[:, k], x[nodes, k], w) for k in (0, 1)]
+    shifts = core_shifts_fem(sol, sc)
     return dict(converged=True, mesh=str(mesh), mesh_size_mm=h, counts=counts, hold_s=hold_s,
                 rot_deg_per_layer=float(sign * rot[ax]), rotation_vector_deg=rot.tolist(),
                 strain=float(chord / sc.h_mm - 1.0), lateral_slope=slopes,
                 n_dofs=int(sol.ndof),
                 pin_reaction_N=float(np.abs(sol.pin_reactions()).max()),
+                core_shift=shifts,
                 wall_time_s=time.perf_counter() - t0, **({"after": after} if unload else {}))
+
+
+def core_shifts_fem(sol, sc):
+    """Per column of the layer: its core's centroid beyond the affine image of the
+    section (mm, x and y; the bottom face's in-plane displacement, area-weighted full
+    affine least-squares fit over gel and wall, as ``solver.rom.core_shift``), the
+    core's hole strain s (its face area A_h (tau + s)^2, tau the wall's free Poisson
+    contraction at the layer's axial strain) and the ROM's rollers shift at that s
+    (``core_shift.core_constants`` at the layer's bottom row; the bent layer's shift adds
+    the curvature part)."""
+    from solver.materials.smp_params import get_smp_preset
+    from solver.rom import core_shift
+    smp = get_smp_preset(sc.smp) if isinstance(sc.smp, str) else sc.smp
+    H = sol.hexes
+    z0 = sol.nodes[sol.bottom, 2].min()
+    on = np.all(np.abs(sol.nodes[H[:, :4], 2] - z0) < 1e-9, axis=1)
+    q = H[on][:, :4]
+    reg = sol.region[on]
+    col = np.array([sc.cells[int(c)].column for c in sol.cell_index[on]])
+    X, x = sol.nodes[:, :2], sol.deformed_nodes()[:, :2]
+    P, p = X[q], x[q]
+
+    def area(V):
+        d1, d2 = V[:, 2] - V[:, 0], V[:, 3] - V[:, 1]
+        return np.abs(0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]))
+    a, ad = area(P), area(p)
+    Xe, Ue = P.mean(1), (p - P).mean(1)
+    C, uc = (a[:, None] * Xe).sum(0) / a.sum(), (a[:, None] * Ue).sum(0) / a.sum()
+    Rr = Xe - C
+    G = np.linalg.solve((a[:, None, None] * Rr[:, :, None] * Rr[:, None, :]).sum(0),
+                        (a[:, None, None] * Rr[:, :, None] * (Ue - uc)[:, None, :]).sum(0)).T
+    chord = np.linalg.norm(sol.Q @ sol.nodes[sol.bottom].mean(0) + sol.t -
+                           sol.nodes[sol.bottom].mean(0))
+    lam = chord / sc.h_mm
+    tau = math.sqrt(1.0 - smp.nu * (lam * lam - 1.0))
+    cell_of_col = {sc.cells[i].column: sc.cells[i] for i in range(len(sc.cells))
+                   if sc.cells[i].layer == 1}
+    row = []
+    for i in range(sc.Lh):
+        c = cell_of_col[i]
+        row.append((c.d_bottom_mm, c.offset_bottom_mm[0], c.offset_bottom_mm[1]))
+    cs = core_shift.core_constants(row, sc.D_mm, sc.outer, smp.nu, sc.gel, sc.ref_pH,
+                                   smp.E_inf_MPa)
+    out = []
+    for i in range(sc.Lh):
+        g = (reg == 0) & (col == i)
+        Xg = (a[g, None] * Xe[g]).sum(0) / a[g].sum()
+        ug = (a[g, None] * Ue[g]).sum(0) / a[g].sum()
+        shift = (ug - uc) - G @ (Xg - C)
+        s = math.sqrt(ad[g].sum() / a[g].sum()) - tau
+        a = cs[i, :6].reshape(2, 3)
+        out.append(dict(shift_mm=shift.tolist(), hole_strain=s,
+                        rollers_shift_mm=(a @ np.array([s, s * s, s ** 3])).tolist()))
+    return out
 
 
 def section_stiffness(case, mesh, T_K, moment_Nmm=10.0):
@@ -270,6 +326,13 @@ def reference(law="svk"):
             ei.setdefault(k.split("@")[0], []).append(r)
     if ei:
         out["section_stiffness"] = ei
+    held = {}
+    for k, r in res.items():
+        if k.endswith("+hold") and r.get("converged"):
+            held.setdefault(k.split("@")[0], []).append(r)
+    if held:
+        out["relaxed"] = {c: sorted(v, key=lambda r: -r["mesh_size_mm"])
+                          for c, v in held.items()}
     return out
 
 
@@ -305,6 +368,9 @@ def main(argv=None):
     ap.add_argument("--stiffness", action="store_true",
                     help="section bending stiffness at 295 and 360 K instead (keys "
                          "case@mesh+EI@T)")
+    ap.add_argument("--hold", action="store_true",
+                    help="then a 1e6 s hold at pH 8, 360 K: the relaxed interior (keys "
+                         "case@mesh+hold)")
     ap.add_argument("--verbose", action="store_true")
     ap.add_argument("--smp-law", default="svk", choices=list(R.STRAIN_LAWS))
     ap.add_argument("--out", default=None,
@@ -329,9 +395,10 @@ def main(argv=None):
                 if g.get("converged") and rr.get("converged"):
                     print(f"{case}@{ms}: EI glassy / rubbery {g['EI_Nmm2'] / rr['EI_Nmm2']:.3f}")
                 continue
-            key = f"{case}@{ms}" + ("+unload" if a.unload else "")
+            key = f"{case}@{ms}" + ("+unload" if a.unload else "") + ("+hold" if a.hold else "")
             if key not in res or not res[key].get("converged"):
-                res[key] = cyclic_interior(case, mesh, unload=a.unload, verbose=a.verbose)
+                res[key] = cyclic_interior(case, mesh, unload=a.unload, verbose=a.verbose,
+                                           hold_s=1e6 if a.hold else 0.0)
                 _save(out, key, res[key])
             r = res[key]
             line = f"{key:>12}: "

@@ -78,10 +78,27 @@ eccentric column interior 0.400 -> 0.451 deg/layer (FEM 0.469), long curling col
 0.412 -> 0.466 (FEM 0.472 / 0.489 / 0.496 at 2.5 / 2 / 1.5 mm), 2 x 16 block 0.3476 ->
 0.3412 (FEM 0.3395 at 1.5 mm, ~0.341 extrapolated); centred holes in symmetric rows are unchanged.
 
-State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent, dgam) (lam and
-ds/dlam: a linear predictor for the next solve; the fibre's stress and condensed
-tangent, read by ``end_zones``; dgam the gradient hoop strain) and qh[p, b] (b < nb: the
-core's hoop branches, nb + b: the gradient's), committed / trial.
+Core shift. The cores' axial forces do not act at the affine image of their reference
+positions (``core_shift``, constants from the exact nonlinear section ``gps_cell``):
+an eccentric core (or one in an unequal row) expands toward its thin wall (rollers
+shift, a cubic in its hole strain s: 0.0036 mm for the 16.5 mm core 0.25 mm off centre
+at s = 0.31), and in a bent section the curved fibres' axial stress pushes the
+compressed core against its tensioned wall (curvature shift: the load F_g (Ky, -Kx)
+on the core, F_g its own axial force, times its load compliance C, through the
+wall's Prony law, so a glassy wall locks it: 0.0030 mm in the relaxed eccentric
+interior, the exact section's 0.0031). The points' forces (their Poisson part with
+them: its offset is taken from the core) act there, and the wall's mean stress the
+other way by the cores' area: dM = sum_k (F_k - A_gk N_w / A_w) delta_k; the curvature
+part's stiffness (a compressed core softens the section) in the tangent. Measured
+(``experiments/cyclic_interior``): eccentric column interior -5.6 -> -4.0 % against the
+FEM's cyclic layer at 0.75 mm, long curling column -6.6 -> -4.8 %, bending rows within
+0.2 % of before.
+
+State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent, dgam, dkx, dky)
+(lam and ds/dlam: a linear predictor for the next solve; the fibre's stress and
+condensed tangent, read by ``end_zones``; dgam the gradient hoop strain; dk the core's
+curvature shift) and qh[p, b] (b < nb: the core's hoop branches, nb + b: the
+gradient's, 2 nb + b / 3 nb + b: the curvature shift's in x / y), committed / trial.
 
 The core's stretch gradient (a point's lam - lam_bar) changes the wall's Poisson
 contraction across the core and so its hoop measure, by gl (lam - lam_bar), gl =
@@ -275,6 +292,13 @@ def _core_mean_mode(k00, k0x, k0y, kxx, kxy, kyy, W, Sx, Sy, dP):
             kxy + c * Sy * Sx, kyy - c * Sx * Sx)
 
 
+@njit(cache=True, inline="always")
+def _cubic_ext(s, a1, a2, a3, lo, hi):
+    """a1 s + a2 s^2 + a3 s^3 on [lo, hi], extended linearly beyond."""
+    c = min(max(s, lo), hi)
+    return c * (a1 + c * (a2 + c * a3)) + (a1 + c * (2.0 * a2 + 3.0 * c * a3)) * (s - c)
+
+
 @njit(cache=True)
 def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
                 E_inf, nu, decay, gE, Et, e_old, h_old, e_new, h_new,
@@ -314,6 +338,20 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         grp_gl = 0.0
         grp_kE = 0.0
         grp_k11 = 0.0
+        gdx = 0.0
+        gdy = 0.0
+        dkx = 0.0
+        dky = 0.0
+        sh_Fx = 0.0
+        sh_Fy = 0.0
+        sh_Wx = 0.0
+        sh_Wy = 0.0
+        sh_Nw = 0.0
+        sh_Aw = 0.0
+        sh_T1x = 0.0
+        sh_T2x = 0.0
+        sh_T1y = 0.0
+        sh_T2y = 0.0
         for p in range(pt_off[g], pt_off[g + 1]):
             x = mux * pt_x[p]
             y = muy * pt_y[p]
@@ -405,6 +443,34 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     FpW = grp_W * (grp_sg - Wl) * tb * sgm
                     Mx += FpW * (pt_cc[p, 10] + pt_cc[p, 11] * sgm)
                     My -= FpW * (pt_cc[p, 8] + pt_cc[p, 9] * sgm)
+                    # the core's shift in its hole (module doc, "Core shift"): rollers
+                    # part from its hole strain, curvature part from the curved fibres'
+                    # in-plane load on it, through the wall's Prony law
+                    gdx = _cubic_ext(sl, pt_cc[p, 20], pt_cc[p, 21], pt_cc[p, 22],
+                                     pt_cc[p, 26], pt_cc[p, 27])
+                    gdy = _cubic_ext(sl, pt_cc[p, 23], pt_cc[p, 24], pt_cc[p, 25],
+                                     pt_cc[p, 26], pt_cc[p, 27])
+                    Fown = grp_W * Wl
+                    fx = Fown * Ky
+                    fy = -Fown * Kx
+                    Etz = Et[z]
+                    gEs = Etz - E_inf
+                    Hx = 0.0
+                    Hy = 0.0
+                    for b in range(nb):
+                        Hx += decay[z, b] * qh_old[p, 2 * nb + b]
+                        Hy += decay[z, b] * qh_old[p, 3 * nb + b]
+                    dkx = (pt_cc[p, 28] * fx + pt_cc[p, 29] * fy - Hx + gEs * q_old[p, 7]) / Etz
+                    dky = (pt_cc[p, 30] * fx + pt_cc[p, 31] * fy - Hy + gEs * q_old[p, 8]) / Etz
+                    gdx += dkx
+                    gdy += dky
+                    Ftot = grp_W * grp_sg
+                    cxx = pt_cc[p, 28] * Fown / Etz
+                    cyy = pt_cc[p, 31] * Fown / Etz
+                    sh_T1x += Ftot * cxx
+                    sh_T2x += grp_W * cxx
+                    sh_T1y -= Ftot * cyy
+                    sh_T2y -= grp_W * cyy
                     dg = gam - g_o
                     for q in range(p, grp_end):
                         q_new[q, 0] = gam
@@ -413,8 +479,14 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                         q_new[q, 3] = slope
                         q_new[q, 4] = grp_sg
                         q_new[q, 5] = grp_Pcond
+                        q_new[q, 7] = dkx
+                        q_new[q, 8] = dky
                         for b in range(nb):
                             qh_new[q, b] = decay[z, b] * qh_old[q, b] + gE[z, b] * dg
+                            qh_new[q, 2 * nb + b] = (decay[z, b] * qh_old[q, 2 * nb + b] +
+                                                     gE[z, b] * (dkx - q_old[q, 7]))
+                            qh_new[q, 3 * nb + b] = (decay[z, b] * qh_old[q, 3 * nb + b] +
+                                                     gE[z, b] * (dky - q_old[q, 8]))
                 # the stretch gradient across the core (module doc, "Cores"): elastic gel
                 # part at its tangent; the wall's hoop part, k11 gl^2 per unit, through
                 # its own Prony recursion on dgam = gl (lam - lam_bar), so it relaxes
@@ -432,6 +504,13 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                 k += wg * grp_Pfix
                 grp_Sx += wg * x
                 grp_Sy += wg * y
+                sh_Fx += s * gdx
+                sh_Fy += s * gdy
+                sh_Wx += wg * gdx
+                sh_Wy += wg * gdy
+            elif ws != 0.0:
+                sh_Nw += s
+                sh_Aw += ws
             N += s
             Mx += s * y
             My -= s * x
@@ -444,6 +523,15 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         if grp_W > 0.0:
             k00, k0x, k0y, kxx, kxy, kyy = _core_mean_mode(
                 k00, k0x, k0y, kxx, kxy, kyy, grp_W, grp_Sx, grp_Sy, grp_Pfix - grp_Pcond)
+        if sh_Aw > 0.0:
+            # the cores' forces at their shifted centroids, the wall's mean stress the
+            # other way by the cores' area (the affine fit's residual has zero mean)
+            pw = sh_Nw / sh_Aw
+            Mx += sh_Fy - pw * sh_Wy
+            My -= sh_Fx - pw * sh_Wx
+            # the curvature part's tangent (a compressed core softens the section)
+            kxx += sh_T1y - pw * sh_T2y
+            kyy -= sh_T1x - pw * sh_T2x
         write_section(g, N, Mx, My, k00, k0x, k0y, kxx, kxy, kyy, st, E_inf, decay, gE, Et,
                       sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, cell_zone, Gfac, Ggel,
                       g_old, g_new, hs_old, hs_new, res, C)

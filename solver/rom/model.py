@@ -188,7 +188,8 @@ class RomModel:
         if self.section_law == "compliant":
             self.opts[_planar.OP_LAW] = 1.0
             self.PI, self.PIv = pi_tables(scene.gel, float(scene.ref_pH))
-            self.pt_cc = cell_constants(scene, s, self.smp.nu, self.smp.strain_law)
+            self.pt_cc = cell_constants(scene, s, self.smp.nu, self.smp.strain_law,
+                                        self.smp.E_inf_MPa)
         else:
             self.PI, self.PIv = self.P, self.Pu
             self.pt_cc = np.zeros((s.n_pts, CC_SIZE))
@@ -241,8 +242,8 @@ class RomModel:
         self._sr = np.zeros((B, self.n_rods * s.n_el, 6))
         # gel state (gamma, s, lam, ds/dlam, P, dP, dgam) and its Prony branch stresses
         # / k11 (core hoop, then gradient; ``_cell_law``)
-        self._cq = np.zeros((B, s.n_pts, 7))
-        self._cqh = np.zeros((B, s.n_pts, 2 * self.nb))
+        self._cq = np.zeros((B, s.n_pts, 9))
+        self._cqh = np.zeros((B, s.n_pts, 4 * self.nb))
         self._pH = np.zeros((B, self.n_cells))
         self._in_pH = np.zeros((B, self.n_zones))
         self._in_T = np.zeros((B, self.n_zones))

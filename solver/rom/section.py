@@ -345,16 +345,21 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
 
 # ------------------------------------------------------- compliant-law constants
 #: columns of the compliant law's per-point cell constants (``cell_constants``)
-CC_SIZE = 20
+CC_SIZE = 32
 
 
-def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk") -> np.ndarray:
+def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk",
+                   E_wall_MPa: float | None = None) -> np.ndarray:
     """(n_pts, CC_SIZE) hoop constants (k11, c1, c2, c3), lever-arm weights (alpha_x,
     beta_x, alpha_y, beta_y, in the kernel's own x / y order, see ``_cell_law``, "Lever
     arms") and Poisson-force offsets (dx1, dx2, dy1, dy2, same order; ``_cell_law``,
     "Poisson force") of every gel fibre point (0 on wall points) for the compliant
     section law; column 12 the wall's strain law on every point (``_wall_law.LAWS``),
-    13-19 the neo-Hookean hoop constants (a_d, r_d and r_v cubics; 0 for SVK).
+    13-19 the neo-Hookean hoop constants (a_d, r_d and r_v cubics; 0 for SVK), 20-31 the
+    core's shift constants (``core_shift.core_constants``: rollers-shift cubics along
+    the kernel's x and y, its hole-strain range, load compliance times the wall
+    modulus, kernel order; 0 when ``E_wall_MPa``, the relaxed wall modulus they are
+    solved with, is None).
 
     The section's lateral stretch is the area-weighted least-squares slope of the
     deformed lateral position on the reference one, the measure of the FEM's section
@@ -369,7 +374,7 @@ def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk") -> np.n
     ring for ``outer='circle'``) with every hole expanding, each cell's constants from
     its own wall (cached per row geometry).
     """
-    from . import wall_modes
+    from . import core_shift, wall_modes
     from ._wall_law import LAWS
     out = np.zeros((sec.n_pts, CC_SIZE))
     out[:, 12] = LAWS[law]
@@ -391,6 +396,9 @@ def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk") -> np.n
                                                         cell.offset_bottom_mm[1])
                 row.append((d, ox, oy))
             cc = wall_modes.row_constants_nonlinear(row, scene.D_mm, scene.outer, nu, law)
+            shifts = (np.zeros((scene.Lh, 12)) if E_wall_MPa is None else
+                      core_shift.core_constants(row, scene.D_mm, scene.outer, nu, scene.gel,
+                                                scene.ref_pH, E_wall_MPa))
             pts = range(int(sec.pt_off[g]), int(sec.pt_off[g + 1]))
             wcol = np.zeros(scene.Lh)
             for p in pts:
@@ -414,5 +422,9 @@ def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk") -> np.n
                     dx1, dx2, dy1, dy2 = cc[i, 11:15]
                     out[p, 8:12] = (dy1, dy2, dx1, dx2) if swap else (dx1, dx2, dy1, dy2)
                     out[p, 13:20] = cc[i, 15:22]
+                    a = shifts[i]
+                    if swap:          # kernel x is y: swap the axes of cubics and C
+                        a = np.concatenate([a[3:6], a[0:3], a[6:8], a[[11, 10, 9, 8]]])
+                    out[p, 20:32] = a
     out.setflags(write=False)
     return out

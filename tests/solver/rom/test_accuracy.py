@@ -39,8 +39,8 @@ ROM_SUBSTEPS = 24
 #: Why (measured; experiments/rom_vs_fem.py prints the table, the issue note has it):
 #: the section law itself is close for the bending blocks (long 2 x 16 interior rotation
 #: 1.1 % below the FEM's cyclic layer at 0.75 mm, test_interior_rotation_matches_long_
-#: block_fem; its locking and unloading within 0.2 %; the curling column's interior 6.6 %
-#: low), the misses are the ends. (The two-column references' own interiors, at 2.5 / 3
+#: block_fem; its locking and unloading within 0.2 %; the curling column's interior 4.8 %
+#: low, 6.6 % before the core shifts), the misses are the ends. (The two-column references' own interiors, at 2.5 / 3
 #: mm, turn 1.7 / 2.3 % less than at 0.75 mm: a share of their misses after Table 1 is
 #: the reference's; see the issue note.) The FEM's bending angle is the least-squares plane of the whole top
 #: face, which carries the gels' free-top bulge (2.5 mm above the wall top at pH 8,
@@ -71,8 +71,8 @@ KNOWN_MISSES: dict[tuple[str, str, str], float] = {
     ("B2x4", "table1", "angle"): 0.038,
     ("B2x8", "table1", "angle"): 0.032,
     ("B2x4t05", "table1", "angle"): 0.064,
-    ("C1x4d1", "table1", "angle"): 0.047,
-    ("C1x4d1", "unload", "angle"): 0.078,
+    ("C1x4d1", "table1", "angle"): 0.066,
+    ("C1x4d1", "unload", "angle"): 0.046,
 }
 
 def _ref(key):
@@ -359,14 +359,14 @@ def test_interior_rotation_of_other_sections_matches_cyclic_fem(case):
 
 @pytest.mark.parametrize("law", [
     pytest.param("svk", marks=pytest.mark.xfail(strict=True, reason=(
-        "ROM interior rotation of the curling column 0.4756 deg/layer, 6.6 % below the "
+        "ROM interior rotation of the curling column 0.4844 deg/layer, 4.8 % below the "
         "FEM's cyclic layer at 0.75 mm (0.5090; 0.4956 / 0.5034 at 1.5 / 1 mm, slow "
-        "convergence, its 0.6 mm run inverts elements at pH 7.8). Eccentric-cylinder "
-        "diagnostic (experiments/cyclic_interior.py): lever arms and axial strain exact; "
-        "the core's material centroid 0.008-0.011 mm beyond the affine image and the "
-        "core's stretch-gradient relaxation are not in the ROM"))),
+        "convergence, its 0.6 mm run inverts elements at pH 7.8; without the core shifts "
+        "of solver/rom/core_shift.py 0.4756, -6.6 %). Eccentric cylinder: -4.0 % "
+        "(tests/solver/rom/test_core_shift.py: -4.2 % relaxed against the exact 2D "
+        "section); the core's stretch-gradient relaxation is not in the ROM"))),
     pytest.param("neo_hookean", marks=pytest.mark.xfail(strict=True, reason=(
-        "neo-Hookean SMP: ROM 0.688 deg/layer, 11.3 % below the FEM's cyclic layer at 1 mm "
+        "neo-Hookean SMP: ROM 0.702 deg/layer, 9.5 % below the FEM's cyclic layer at 1 mm "
         "(0.7753; 0.7676 at 1.5 mm, ~0.785 extrapolated); its wall's Poisson-force offset "
         "adds 0.070 of it (svk: 0.056), from the NH row's offsets, about half of svk's "
         "(eccentric ring: -0.49 against -1.06 mm per unit hole strain)")))])

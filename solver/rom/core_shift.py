@@ -1,0 +1,101 @@
+"""Where a gel core's axial force acts in its hole: constants from the nonlinear section.
+
+The compliant law (``_cell_law``) puts each gel fibre at the affine image mu X of its
+reference position. Two effects move a core off that image, measured exactly on the
+2D nonlinear section (``gps_cell``: the full model's gel and wall laws in generalized
+plane strain), whose free eccentric column (16.5 mm core 0.25 mm off centre, the
+curling cell's mean section) turns 0.4979 deg/layer relaxed at pH 8 (converged in its
+mesh), where the 3D FEM's cyclic layer gives 0.4898 at 1.5 mm and rises with refinement
+(``tests/solver/rom/test_core_shift.py``):
+
+* Rollers shift. An eccentric core (or one in an unequal row) expands toward its thin
+  wall: 0.0034 mm at the validation gel's hole strain 0.31 (the 3D rollers cell 0.0033);
+  nonlinear, the shift per unit hole strain falls from 0.041 mm at small strain to 0.011
+  (the thin wall stiffens first; an empty hole under pressure moves ~10x as far: the
+  core is a solid about as stiff as the rubbery wall). Fitted per core and axis as a
+  cubic in the hole strain s along the free section's pH path (``rollers_shift_fit``).
+* Curvature. In a bent column the axial stress of every fibre loads its section in
+  plane, sigma_zz kappa per unit volume toward the centre of curvature: the compressed
+  core is pushed out, its tensioned wall in, and the core moves relative to its wall
+  by its load compliance C times F_g kappa (F_g the core's own axial force): in the free
+  eccentric section 0.0031 mm of its 0.0082 (``GPSCell.body_load`` False: 0.0050, the
+  rotation 0.4870 against 0.4965 deg/layer, so this load alone turns it 2 % more). C
+  (mm per N/mm: uniform loads on the core and the opposite on the wall, axial force
+  held) from the section's tangent at the path's last state
+  (``GPSCell.load_compliance``; 0.0092 at E_inf 10 MPa, 0.0101 unloaded: the prestress
+  barely changes it). The kernel takes it through the wall's Prony law, so a glassy
+  wall locks it.
+
+The kernel applies both as the moment of the core's force relative to the wall's mean
+stress (the affine fit's residual has zero area-weighted mean, so the wall moves the
+other way by the core's area share): dM = sum_k (F_k - A_gk N_w / A_w) delta_k.
+"""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+#: pH path of the rollers shift (from the reference pH; its hole strains are the fit's
+#: range, beyond it the cubic extends linearly)
+PH_PATH_END = 12.0
+PH_PATH_STEPS = 20
+
+
+def _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa):
+    """The nonlinear section (``gps_cell``) swelling from the reference pH toward
+    ``PH_PATH_END`` at zero axial force, no bending: the cell and its states."""
+    from .gps_cell import GPSCell
+    c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8)
+    try:
+        path = c.path(PH_PATH_END, PH_PATH_STEPS, lam=None, k=0.0)
+    except RuntimeError:
+        c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8)
+        path = c.path(8.0, PH_PATH_STEPS // 2, lam=None, k=0.0)
+    return c, path
+
+
+def rollers_shift_fit(path, n_cells):
+    """(Lh, 2, 3) cubic coefficients (a1, a2, a3) per core and axis of its centroid shift
+    beyond the affine image, delta = a1 s + a2 s^2 + a3 s^3 (mm), s its hole strain,
+    along ``_path``'s states; and (Lh, 2) the s range."""
+    s = np.array([[m["s"] for m in st[3]] for st in path])            # (steps, Lh)
+    d = np.array([[m["shift"] for m in st[3]] for st in path])        # (steps, Lh, 2)
+    coef = np.zeros((n_cells, 2, 3))
+    rng = np.zeros((n_cells, 2))
+    for i in range(n_cells):
+        V = np.stack([s[:, i], s[:, i] ** 2, s[:, i] ** 3], 1)
+        for ax in range(2):
+            coef[i, ax] = np.linalg.lstsq(V, d[:, i, ax], rcond=None)[0]
+        rng[i] = (min(0.0, s[:, i].min()), s[:, i].max())
+    coef[np.abs(coef) < 1e-12] = 0.0
+    return coef, rng
+
+
+def solve_constants(cells, D, outer, nu, gel, ref_pH, E_wall_MPa):
+    """(Lh, 12) per core: the rollers shift cubic along x and y (6, ``rollers_shift_fit``),
+    its fitted hole-strain range (2), and its load compliance (Cxx, Cxy, Cyx, Cyy) times
+    the wall modulus (``gps_cell.GPSCell.load_compliance`` at the path's last state:
+    mm per N/mm at 1 MPa)."""
+    c, path = _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa)
+    coef, rng = rollers_shift_fit(path, len(cells))
+    out = np.zeros((len(cells), 12))
+    out[:, 0:6] = coef.reshape(len(cells), 6)
+    out[:, 6:8] = rng
+    Ct = c.load_compliance() * E_wall_MPa
+    Ct[np.abs(Ct) < 1e-6 * np.abs(Ct).max()] = 0.0
+    out[:, 8:12] = Ct.reshape(len(cells), 4)
+    return out
+
+
+@functools.lru_cache(maxsize=1024)
+def _cached(key, D, outer, nu, gel, ref_pH, E_wall_MPa):
+    return solve_constants(key, D, outer, nu, gel, ref_pH, E_wall_MPa)
+
+
+def core_constants(cells, D, outer, nu, gel, ref_pH, E_wall_MPa):
+    """``solve_constants`` cached on the geometry (rounded to 1e-9 mm) and materials."""
+    key = tuple((round(float(d), 9), round(float(ox), 9), round(float(oy), 9))
+                for d, ox, oy in cells)
+    return _cached(key, float(D), str(outer), float(nu), gel, float(ref_pH),
+                   float(E_wall_MPa))

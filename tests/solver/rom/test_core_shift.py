@@ -1,0 +1,140 @@
+"""The exact 2D section (``solver.rom.gps_cell``) and the cores' shifts the ROM takes from
+it (``solver.rom.core_shift``), against the 3D FEM's cyclic layer and each other.
+
+Case: the eccentric cylinder (16.5 mm core 0.25 mm off centre in a 20 mm frame, the
+curling cell's mean section; validation gel, "liu" SMP) relaxed at pH 8, 360 K: the
+FEM's cyclic layer after Table 1's actuation and a 1e6 s hold
+(``python -m experiments.cyclic_interior --cases E16.5 --meshes 1.5 1 --hold``, in
+``tests/data/fem_reference.json`` under cyclic_interior / relaxed).
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from solver.materials import fig3a_validation
+from solver.rom.gps_cell import GPSCell
+
+REF = json.loads((Path(__file__).resolve().parents[2] / "data" / "fem_reference.json")
+                 .read_text())
+GEL = fig3a_validation(0.10)
+CELL = [(16.5, 0.0, 0.25)]
+H_MM = 10.0          # layer height of the column
+
+
+def _gps(**kw):
+    return GPSCell(CELL, 20.0, "square", GEL, 2.0, 10.0, 0.35, **kw)
+
+
+def _fem_relaxed():
+    runs = ((REF.get("cyclic_interior") or {}).get("relaxed") or {}).get("E16.5")
+    assert runs, ("no relaxed E16.5 cyclic runs in tests/data/fem_reference.json: run "
+                  "python -m experiments.cyclic_interior --cases E16.5 --meshes 1.5 1 --hold")
+    return min(runs, key=lambda r: r["mesh_size_mm"])
+
+
+def test_gps_tangent_is_the_residual_derivative():
+    """Newton's matrix (incl. the curved fibres' load and the (lam, k) couplings) against
+    central differences of the residual, at a random bent, swollen state."""
+    c = _gps(N=24, n_r=2, n_disc=4)
+    c._pH = 6.0
+    rng = np.random.default_rng(1)
+    z = c.z.copy()
+    z[:c.ndof] = 0.02 * rng.standard_normal(c.ndof)
+    z[c.ndof:] = (1.1, 0.003)
+    _, K, nbad = c._system(z)
+    assert nbad == 0
+    d = 1e-6 * rng.standard_normal(z.size)
+    fd = 0.5 * (c._system(z + d, want_K=False)[0] - c._system(z - d, want_K=False)[0])
+    assert np.linalg.norm(fd - K @ d) < 1e-6 * np.linalg.norm(fd)
+    assert abs(K - K.T).max() < 1e-9 * abs(K).max()
+
+
+@pytest.fixture(scope="module")
+def free_section():
+    """The free section (zero force and moment) along pH 2 -> 8: its last state."""
+    c = _gps(N=64, n_r=4, n_disc=12)
+    p, lam, k, m = c.path(8.0, 12)[-1]
+    return c, lam, k, m[0]
+
+
+def test_gps_section_matches_the_cyclic_fem_relaxed(free_section):
+    """Rotation, axial strain, the core's hole strain and its centroid shift of the exact
+    2D section against the 3D FEM's cyclic layer (finest, 1 mm; its rotation still rises
+    0.9 % from 1.5 mm, the 2D section's converges to ~0.498 deg/layer)."""
+    _, lam, k, m = free_section
+    fem = _fem_relaxed()
+    rot = math.degrees(k * H_MM)
+    assert rot == pytest.approx(fem["rot_deg_per_layer"], rel=0.015)
+    assert lam - 1.0 == pytest.approx(fem["strain"], rel=0.015)
+    cs = fem["core_shift"][0]
+    assert m["s"] == pytest.approx(cs["hole_strain"], rel=0.015)
+    assert m["shift"][1] == pytest.approx(cs["shift_mm"][1], rel=0.05)
+    assert abs(m["shift"][0]) < 0.01 * abs(m["shift"][1])          # symmetric in x
+
+
+def _rom_relaxed_column(zero_shifts=False):
+    """The ROM's eccentric column relaxed like the FEM run (6 pH steps of 1 h, then a
+    1e6 s hold at pH 8, 360 K): interior rotation (deg/layer) and the middle element's
+    curvature shift of its core (mm, along the offset)."""
+    from solver.rom import RomModel
+    from solver.scenes.scene import Cell, Scene
+    cells = tuple(Cell(0, j, 16.5, 16.5, (0.0, 0.25), (0.0, 0.25), zone=j) for j in range(16))
+    sc = Scene("curling", cells, 1, 16, 20.0, H_MM, "square", GEL, "liu", 2.0, plane="yz")
+    m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
+    if zero_shifts:
+        m.pt_cc = m.pt_cc.copy()
+        m.pt_cc[:, 20:32] = 0.0
+    for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
+        assert m.step(float(p), 360.0, 3600.0).ok
+    assert m.step(8.0, 360.0, 1e6).ok
+    e, j = 4, sc.Lv // 2
+    d = np.diff(m.node_positions_mm()[0, 0], axis=0)
+    ang = np.degrees(np.arctan2(d[:, 1], d[:, 2]))
+    rot = float(-(ang[j * e:(j + 1) * e].mean() - ang[(j - 1) * e:j * e].mean()))
+    g = np.flatnonzero(m.sec.pt_wg > 0)
+    mid = g[(m.sec.pt_off[j * e] <= g) & (g < m.sec.pt_off[j * e + 1])]
+    return rot, float(np.abs(m._cq[0][mid[0], 7:9]).max())
+
+
+@pytest.fixture(scope="module")
+def rom_relaxed():
+    return _rom_relaxed_column(), _rom_relaxed_column(zero_shifts=True)
+
+
+def test_rom_curvature_shift_is_the_sections_body_load_shift(free_section, rom_relaxed):
+    """The ROM's curvature shift of the core in the relaxed interior against what the
+    curved fibres' load alone moves the exact section's core by (its shift with the
+    load minus without it, same free state): within 15 %."""
+    c, _, _, m = free_section
+    c2 = _gps(N=64, n_r=4, n_disc=12)
+    c2.body_load = False
+    m0 = c2.path(8.0, 12)[-1][3][0]
+    gps = m["shift"][1] - m0["shift"][1]
+    (_, dk), _ = rom_relaxed
+    assert dk == pytest.approx(gps, rel=0.15), (dk, gps)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "ROM relaxed eccentric interior 0.4769 deg/layer, 4.2 % below the exact 2D section "
+    "(0.4979 converged; 0.4951 on this test's mesh), 6.1 % without the core shifts: the "
+    "core's stretch-gradient relaxation and its share of the centroid shift "
+    "(0.0016 mm) are not in the ROM"))
+def test_rom_relaxed_eccentric_interior_matches_the_exact_section(free_section, rom_relaxed):
+    _, _, k, _ = free_section
+    (rot, _), _ = rom_relaxed
+    gps = math.degrees(k * H_MM)
+    assert rot == pytest.approx(gps, rel=0.03)
+
+
+def test_core_shifts_turn_the_rom_toward_the_exact_section(free_section, rom_relaxed):
+    """With the shifts the ROM's relaxed eccentric interior is closer to the exact
+    section than without (measured 0.4769 / 0.4677 against 0.4951 here)."""
+    _, _, k, _ = free_section
+    (rot, _), (rot0, _) = rom_relaxed
+    gps = math.degrees(k * H_MM)
+    assert rot0 < rot < gps
