@@ -56,14 +56,19 @@ at a step's first iteration) and eps, and is left out of the tangent: at converg
 lateral state no longer changes, so the converged state is consistent.
 
 Cores. The gel points of one cell in one element (contiguous in the point order) share
-one lateral state: s is solved once at their gel-weighted mean stretch lam_bar, and each
-point's stress is expanded to first order about it, P_p = P(lam_bar) + P_fix
-(lam_p - lam_bar), P_fix the tangent at fixed s. The section tangent is then P_fix on
-every point minus the rank-one (P_fix - P_cond) W m m^T of the core's mean mode (P_cond
-the condensed tangent, W its gel weight, m the weighted mean of (1, y, -x)): the
-core's mean stretch relaxes laterally, a strain gradient across it does not (its gel
-is one in-plane continuum, not independent fibres). Measured: the 2 x 8 block's
-interior rotation 0.3513 -> 0.3476 deg/layer; a homogeneous column is unchanged.
+one mean lateral state: s is solved once at their gel-weighted mean stretch lam_bar.
+Each point's deviation dl = lam_p - lam_bar relaxes laterally by its own ds = (ds/dlam)
+dl - (gamma_s / Pi_ss) C_d, linearised about the core's state, against the gel and the
+wall's hoop stiffness (C_d the history of its hoop strain deviation dgamma = gamma_s ds
++ gamma_l dl, its own Prony recursion per point), so its stress is P(lam_bar) + P_cond
+dl + C_d (gamma_l + ds/dlam gamma_s) and the section tangent P_cond on every point.
+Measured against the exact 2D section (``gps_cell``, the relaxed eccentric interior):
+a gradient held at the core's lateral state (the tangent at fixed s, as until session
+9) leaves the section 5 % too stiff in bending at nu 0.35 (0.2 % at nu 0.2), the
+relaxed one is within 0.5 % at nu 0 / 0.2 / 0.35 (+1.0 / +0.2 / -0.2 % against the
+section's 96-division mesh). The Prony history keeps it step-independent (a 2 x 4 block
+held 6 h at pH 8, 360 K: 1.2947 / 1.2941 / 1.2941 deg in 6 / 60 / 600 steps; the
+condensed tangent as a total stress instead: 1.2942 / 1.2948 / 1.3280).
 
 Poisson force. Pi_lam - W'_lam is the wall's axial force from its in-plane field (nu
 (S_xx + S_yy) of the plane-strain wall; W'_lam is the gel's own axial stress). It acts
@@ -89,24 +94,19 @@ wall's Prony law, so a glassy wall locks it: 0.0030 mm in the relaxed eccentric
 interior, the exact section's 0.0031). The points' forces (their Poisson part with
 them: its offset is taken from the core) act there, and the wall's mean stress the
 other way by the cores' area: dM = sum_k (F_k - A_gk N_w / A_w) delta_k; the curvature
-part's stiffness (a compressed core softens the section) in the tangent. Measured
-(``experiments/cyclic_interior``): eccentric column interior -5.6 -> -4.0 % against the
-FEM's cyclic layer at 0.75 mm, long curling column -6.6 -> -4.8 %, bending rows within
-0.2 % of before.
+part's stiffness (a compressed core softens the section) in the tangent.
+
+Measured, both changes of session 9 (core shifts, relaxed gradient) against the FEM's
+cyclic layer on the same history (``experiments/cyclic_interior``, finest mesh): long
+curling column -6.6 -> -1.6 % (0.75 mm, whose FEM still rises), eccentric column -5.6
+-> -0.8 %, 2 x 16 block -1.1 -> -0.2 %, the other sections within +-1.6 %.
 
 State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent, dgam, dkx, dky)
 (lam and ds/dlam: a linear predictor for the next solve; the fibre's stress and
-condensed tangent, read by ``end_zones``; dgam the gradient hoop strain; dk the core's
-curvature shift) and qh[p, b] (b < nb: the core's hoop branches, nb + b: the
+condensed tangent, read by ``end_zones``; dgam the gradient's hoop strain deviation; dk
+the core's curvature shift) and qh[p, b] (b < nb: the core's hoop branches, nb + b: the
 gradient's, 2 nb + b / 3 nb + b: the curvature shift's in x / y), committed / trial.
 
-The core's stretch gradient (a point's lam - lam_bar) changes the wall's Poisson
-contraction across the core and so its hoop measure, by gl (lam - lam_bar), gl =
-dgamma/dlam at fixed s. That part of the wall is viscoelastic like the rest: it has its
-own Prony recursion per point. (Expanded as a total stress with the step's algorithmic
-modulus, as before, the bending resisted at the instantaneous modulus under small steps
-and at the relaxed one under large steps: a 2 x 4 block held 6 h at pH 8, 360 K bent
-1.3643 / 1.3603 / 1.3263 deg in 6 / 60 / 600 steps; now step-independent.)
 """
 import math
 
@@ -143,7 +143,8 @@ def _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp):
 def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI, PIv,
                    use_table, xH, nu, law, nhc):
     """Lateral solve of one gel fibre: returns (ok, s, gamma, Pi_lam, condensed tangent,
-    ds/dlam, tangent at fixed s, W'_lam, dgamma/dlam at fixed s). W'_lam is the gel's own
+    ds/dlam, tangent at fixed s, W'_lam, dgamma/dlam at fixed s, dgamma/ds, Pi_ss). W'_lam
+    is the gel's own
     axial stress; the rest of Pi_lam, Pi_lam - W'_lam, is the wall's Poisson force (its
     in-plane field's energy change with lam, and the gel pressure's work on the wall's
     Poisson contraction).
@@ -165,7 +166,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     vmin = -gp[GP_LNLAM03] + A_MIN_EXCESS       # J > 1
     okt, tau, taup, taupp = wall_tau(lam, nu, law)
     if not okt:
-        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
     itau = 1.0 / tau
     nh = law == LAW_NH
     gl = 0.0
@@ -198,7 +199,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
             bad = not (v > vmin)
         if bad:
             if it == 0:
-                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
             s = 0.5 * (s + s_prev)     # back toward the last valid iterate
             continue
         P, Pv = _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp)
@@ -219,7 +220,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         R = Wa * As + Q * gs
         Pss = Waa * As * As + 2.0 * Wa + kE * gs * gs + Q * gss
         if not (Pss > 0.0):
-            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
         ds = -R / Pss
         if ds > S_STEP:
             ds = S_STEP
@@ -231,7 +232,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         s_prev = s
         s += ds
     if not ok:
-        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
     ds_last = ds
     # resultant and condensed tangent at the converged s (values of the last evaluation)
     ts = tau + s
@@ -251,7 +252,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     Pll = (Waa * At * At * taup * taup + 2.0 * Wal * At * taup +
            Wa * (2.0 * taup * taup + At * taupp) + Wll + kE * gl * gl + Q * gll)
     return (True, s + ds_last, gam + gs * ds_last, Pl + Psl * ds_last,
-            Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last, gl)
+            Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last, gl, gs, Pss)
 
 
 @njit(cache=True, inline="always")
@@ -281,15 +282,6 @@ def lateral_stretch(p0, p1, pt_wg, pt_cc, q, eps, nu):
         if not (0.2 < muy < 5.0):
             muy = 1.0
     return mux, muy
-
-
-@njit(cache=True, inline="always")
-def _core_mean_mode(k00, k0x, k0y, kxx, kxy, kyy, W, Sx, Sy, dP):
-    """Section tangent minus a core's rank-one mean mode: dP / W (sum w v)(sum w v)^T,
-    v = (1, y, -x) in the (eps, Kx, Ky) order of the sums, dP = P_fix - P_cond."""
-    c = dP / W
-    return (k00 - c * W * W, k0x - c * W * Sy, k0y + c * W * Sx, kxx - c * Sy * Sy,
-            kxy + c * Sy * Sx, kyy - c * Sx * Sx)
 
 
 @njit(cache=True, inline="always")
@@ -329,14 +321,10 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         law = int(pt_cc[pt_off[g], 12]) if pt_off[g + 1] > pt_off[g] else 0
         grp_end = -1            # one past the current core's gel points
         grp_W = 0.0
-        grp_Sx = 0.0
-        grp_Sy = 0.0
         grp_sg = 0.0
-        grp_Pfix = 0.0
         grp_Pcond = 0.0
         lam_bar = 1.0
         grp_gl = 0.0
-        grp_kE = 0.0
         grp_k11 = 0.0
         gdx = 0.0
         gdy = 0.0
@@ -388,14 +376,8 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                 if p >= grp_end:
                     # a new core: its gel points (contiguous, same cell) share one
                     # lateral state, solved at their mean stretch (module doc, "Cores")
-                    if grp_W > 0.0:
-                        k00, k0x, k0y, kxx, kxy, kyy = _core_mean_mode(
-                            k00, k0x, k0y, kxx, kxy, kyy, grp_W, grp_Sx, grp_Sy,
-                            grp_Pfix - grp_Pcond)
                     grp_end = p
                     grp_W = 0.0
-                    grp_Sx = 0.0
-                    grp_Sy = 0.0
                     lsum = 0.0
                     while (grp_end < pt_off[g + 1] and pt_wg[grp_end] != 0.0
                            and pt_cell[grp_end] == c):
@@ -419,7 +401,8 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     s0 = q_new[p, 1] + q_new[p, 3] * (lam_bar - q_new[p, 2])
                     if not (abs(s0) < 2.0):
                         s0 = q_old[p, 1]
-                    ok, sl, gam, grp_sg, grp_Pcond, slope, grp_Pfix, Wl, grp_gl = gel_cell_point(
+                    (ok, sl, gam, grp_sg, grp_Pcond, slope, _, Wl, grp_gl, grp_gs,
+                     grp_Pss) = gel_cell_point(
                         lam_bar, s0, k11, pt_cc[p, 1], pt_cc[p, 2], pt_cc[p, 3], Et[z], C0,
                         gp, i0, gw[c, 0], gw[c, 1], gw[c, 2], gw[c, 3], PI, PIv, use_table,
                         gxH[c], nu, law, pt_cc[p, 13:20])
@@ -429,11 +412,11 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                         gam = g_o
                         grp_sg = 0.0
                         grp_Pcond = 0.0
-                        grp_Pfix = 0.0
                         slope = 0.0
                         Wl = 0.0
                         grp_gl = 0.0
-                    grp_kE = Et[z] * k11
+                        grp_gs = 0.0
+                        grp_Pss = 1.0
                     grp_k11 = k11
                     # the wall's Poisson force acts at its in-plane stress centroid, off
                     # the core's centre in an eccentric or unequal row (module doc,
@@ -487,23 +470,24 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                                                      gE[z, b] * (dkx - q_old[q, 7]))
                             qh_new[q, 3 * nb + b] = (decay[z, b] * qh_old[q, 3 * nb + b] +
                                                      gE[z, b] * (dky - q_old[q, 8]))
-                # the stretch gradient across the core (module doc, "Cores"): elastic gel
-                # part at its tangent; the wall's hoop part, k11 gl^2 per unit, through
-                # its own Prony recursion on dgam = gl (lam - lam_bar), so it relaxes
-                # like the rest of the wall whatever the step size
+                # the stretch gradient across the core (module doc, "Cores"): each point
+                # relaxes laterally by ds off the core's s, linearised about the core's
+                # state, with the wall's hoop part of its deviation dgam = gs ds + gl dl
+                # through its own Prony recursion, so it relaxes like the rest of the
+                # wall whatever the step size
                 dl = lam - lam_bar
-                dgam = grp_gl * dl
-                Qg = E_inf * dgam
+                Cd = 0.0
                 for b in range(nb):
-                    hb = decay[z, b] * qh_old[p, nb + b] + gE[z, b] * (dgam - q_old[p, 6])
-                    qh_new[p, nb + b] = hb
-                    Qg += hb
+                    Cd += decay[z, b] * qh_old[p, nb + b]
+                Cd = grp_k11 * (Cd - (Et[z] - E_inf) * q_old[p, 6])
+                dsp = slope * dl - grp_gs * Cd / grp_Pss
+                dgam = grp_gs * dsp + grp_gl * dl
+                for b in range(nb):
+                    qh_new[p, nb + b] = (decay[z, b] * qh_old[p, nb + b] +
+                                         gE[z, b] * (dgam - q_old[p, 6]))
                 q_new[p, 6] = dgam
-                s += wg * (grp_sg + (grp_Pfix - grp_kE * grp_gl * grp_gl) * dl
-                           + grp_k11 * grp_gl * Qg)
-                k += wg * grp_Pfix
-                grp_Sx += wg * x
-                grp_Sy += wg * y
+                s += wg * (grp_sg + grp_Pcond * dl + Cd * (grp_gl + slope * grp_gs))
+                k += wg * grp_Pcond
                 sh_Fx += s * gdx
                 sh_Fy += s * gdy
                 sh_Wx += wg * gdx
@@ -520,9 +504,6 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
             kxx += k * y * y
             kxy -= k * x * y
             kyy += k * x * x
-        if grp_W > 0.0:
-            k00, k0x, k0y, kxx, kxy, kyy = _core_mean_mode(
-                k00, k0x, k0y, kxx, kxy, kyy, grp_W, grp_Sx, grp_Sy, grp_Pfix - grp_Pcond)
         if sh_Aw > 0.0:
             # the cores' forces at their shifted centroids, the wall's mean stress the
             # other way by the cores' area (the affine fit's residual has zero mean)

@@ -39,7 +39,7 @@ import numpy as np
 #: pH path of the rollers shift (from the reference pH; its hole strains are the fit's
 #: range, beyond it the cubic extends linearly)
 PH_PATH_END = 12.0
-PH_PATH_STEPS = 20
+PH_PATH_STEPS = 12
 
 
 def _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa):
@@ -83,8 +83,14 @@ def solve_constants(cells, D, outer, nu, gel, ref_pH, E_wall_MPa):
     out[:, 0:6] = coef.reshape(len(cells), 6)
     out[:, 6:8] = rng
     Ct = c.load_compliance() * E_wall_MPa
-    Ct[np.abs(Ct) < 1e-6 * np.abs(Ct).max()] = 0.0
     out[:, 8:12] = Ct.reshape(len(cells), 4)
+    # mirror symmetry of the row: no shift across it and no coupling (the solve's
+    # triangulation leans one way, which leaves ~1e-5 mm of noise there)
+    cols = {"x": [0, 1, 2, 9, 10], "y": [3, 4, 5, 9, 10]}
+    if len(cells) == 1 and abs(cells[0][1]) < 1e-12:
+        out[:, cols["x"]] = 0.0
+    if all(abs(c_[2]) < 1e-12 for c_ in cells):
+        out[:, cols["y"]] = 0.0
     return out
 
 

@@ -37,12 +37,15 @@ ROM_SUBSTEPS = 24
 #: (case, protocol, quantity) -> measured relative error of the ROM (at the time of
 #: writing; see experiments/rom_vs_fem.py for the table and what would close the gap)
 #: Why (measured; experiments/rom_vs_fem.py prints the table, the issue note has it):
-#: the section law itself is close for the bending blocks (long 2 x 16 interior rotation
-#: 1.1 % below the FEM's cyclic layer at 0.75 mm, test_interior_rotation_matches_long_
-#: block_fem; its locking and unloading within 0.2 %; the curling column's interior 4.8 %
-#: low, 6.6 % before the core shifts), the misses are the ends. (The two-column references' own interiors, at 2.5 / 3
-#: mm, turn 1.7 / 2.3 % less than at 0.75 mm: a share of their misses after Table 1 is
-#: the reference's; see the issue note.) The FEM's bending angle is the least-squares plane of the whole top
+#: the section law itself is close (long 2 x 16 interior rotation 0.2 % below the FEM's
+#: cyclic layer at 0.75 mm, test_interior_rotation_matches_long_block_fem; its locking and
+#: unloading within 0.2 %; the curling column's interior 1.6 % low, 6.6 % before session
+#: 9's core shifts and relaxed gradient), the misses are the ends: the ROM's rod alone
+#: (no end zones) is within -0.8 / +1.3 % of the FEM's face after Table 1 for the 2 x 4 /
+#: 2 x 8 blocks, and the end zones add a tilt of +0.077 deg there that the FEM's face
+#: does not show (its unloading drop they get within 0.01-0.05 deg). (The two-column
+#: references' own interiors, at 2.5 / 3 mm, turn 1.7 / 2.3 % less than at 0.75 mm: a
+#: share of their misses after Table 1 is the reference's; see the issue note.) The FEM's bending angle is the least-squares plane of the whole top
 #: face, which carries the gels' free-top bulge (2.5 mm above the wall top at pH 8,
 #: 0.15 mm after unloading); without its end zones the ROM's angle barely changes on
 #: unloading (locked: B2x4 1.349 -> 1.340 deg) while the FEM's face drops 1.396 -> 0.994
@@ -65,14 +68,13 @@ ROM_SUBSTEPS = 24
 #: the tilt formula itself, fed with the FEM's region means, misses by 0.26 deg on B2x4:
 #: the agreement that remains is partly compensation (solver/rom/end_zones.py).
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
-    ("B2x2", "table1", "angle"): 0.101,
-    ("B2x2", "unload", "angle"): 0.132,
-    ("B2x2", "unload", "tip"): 0.032,
-    ("B2x4", "table1", "angle"): 0.038,
-    ("B2x8", "table1", "angle"): 0.032,
-    ("B2x4t05", "table1", "angle"): 0.064,
-    ("C1x4d1", "table1", "angle"): 0.066,
-    ("C1x4d1", "unload", "angle"): 0.046,
+    ("B2x2", "table1", "angle"): 0.111,
+    ("B2x2", "unload", "angle"): 0.157,
+    ("B2x2", "unload", "tip"): 0.033,
+    ("B2x4", "table1", "angle"): 0.047,
+    ("B2x8", "table1", "angle"): 0.042,
+    ("B2x4t05", "table1", "angle"): 0.072,
+    ("C1x4d1", "table1", "angle"): 0.101,
 }
 
 def _ref(key):
@@ -358,18 +360,14 @@ def test_interior_rotation_of_other_sections_matches_cyclic_fem(case):
 
 
 @pytest.mark.parametrize("law", [
-    pytest.param("svk", marks=pytest.mark.xfail(strict=True, reason=(
-        "ROM interior rotation of the curling column 0.4844 deg/layer, 4.8 % below the "
-        "FEM's cyclic layer at 0.75 mm (0.5090; 0.4956 / 0.5034 at 1.5 / 1 mm, slow "
-        "convergence, its 0.6 mm run inverts elements at pH 7.8; without the core shifts "
-        "of solver/rom/core_shift.py 0.4756, -6.6 %). Eccentric cylinder: -4.0 % "
-        "(tests/solver/rom/test_core_shift.py: -4.2 % relaxed against the exact 2D "
-        "section); the core's stretch-gradient relaxation is not in the ROM"))),
+    "svk",
     pytest.param("neo_hookean", marks=pytest.mark.xfail(strict=True, reason=(
-        "neo-Hookean SMP: ROM 0.702 deg/layer, 9.5 % below the FEM's cyclic layer at 1 mm "
-        "(0.7753; 0.7676 at 1.5 mm, ~0.785 extrapolated); its wall's Poisson-force offset "
-        "adds 0.070 of it (svk: 0.056), from the NH row's offsets, about half of svk's "
-        "(eccentric ring: -0.49 against -1.06 mm per unit hole strain)")))])
+        "neo-Hookean SMP: ROM 0.712 deg/layer, 8.2 % below the FEM's cyclic layer at 1 mm "
+        "(0.7753; 0.7676 at 1.5 mm, ~0.785 extrapolated); the core-shift constants come "
+        "from a St Venant-Kirchhoff section (solver/rom/gps_cell.py) and its wall's "
+        "Poisson-force offset adds 0.070 of it (svk: 0.056), from the NH row's offsets, "
+        "about half of svk's (eccentric ring: -0.49 against -1.06 mm per unit hole "
+        "strain)")))])
 def test_curling_interior_rotation_matches_long_column_fem(law):
     """The same for a long curling column (asymmetric frustum cores, turning toward -y)."""
     fine, runs, est = _cyclic_ref(law, "C1x16")
@@ -431,7 +429,7 @@ def test_cell_point_tangent_is_derivative_and_table_matches_exact(law):
         def f(l, table=True):
             return gel_cell_point(l, 0.1, c[1], c[2], c[3], c[4], Et, C0, gp, i0, w[0], w[1],
                                   w[2], w[3], PI, PIv, table, xH, 0.35, LAWS[law], nhc)
-        ok, s, gam, P, k, _, _, _, _ = f(lam)
+        ok, s, gam, P, k, *_ = f(lam)
         assert ok
         h = 1e-6
         fd = (f(lam + h)[3] - f(lam - h)[3]) / (2 * h)

@@ -119,22 +119,20 @@ def test_rom_curvature_shift_is_the_sections_body_load_shift(free_section, rom_r
     assert dk == pytest.approx(gps, rel=0.15), (dk, gps)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "ROM relaxed eccentric interior 0.4769 deg/layer, 4.2 % below the exact 2D section "
-    "(0.4979 converged; 0.4951 on this test's mesh), 6.1 % without the core shifts: the "
-    "core's stretch-gradient relaxation and its share of the centroid shift "
-    "(0.0016 mm) are not in the ROM"))
 def test_rom_relaxed_eccentric_interior_matches_the_exact_section(free_section, rom_relaxed):
+    """The ROM's relaxed eccentric interior against the exact 2D section: within 1.5 %
+    (measured -0.2 % against this mesh's 0.4951 deg/layer, -0.5 % against the converged
+    0.4979; 6.1 % low before session 9's core shifts and relaxed gradient)."""
     _, _, k, _ = free_section
     (rot, _), _ = rom_relaxed
     gps = math.degrees(k * H_MM)
-    assert rot == pytest.approx(gps, rel=0.03)
+    assert rot == pytest.approx(gps, rel=0.015)
 
 
 def test_core_shifts_turn_the_rom_toward_the_exact_section(free_section, rom_relaxed):
-    """With the shifts the ROM's relaxed eccentric interior is closer to the exact
-    section than without (measured 0.4769 / 0.4677 against 0.4951 here)."""
+    """Without the shifts the ROM's relaxed eccentric interior is further from the exact
+    section (measured 0.4856 / 0.4953 without / with against 0.4951 here)."""
     _, _, k, _ = free_section
     (rot, _), (rot0, _) = rom_relaxed
     gps = math.degrees(k * H_MM)
-    assert rot0 < rot < gps
+    assert abs(rot - gps) < 0.5 * abs(rot0 - gps)
