@@ -14,7 +14,8 @@ measured steps after a warm-up, in thread CPU time (``time.thread_time``: on thi
 ``--repeats`` runs. ``step()`` includes
 the Python-side input checks; ``kernel`` is the numba batch call alone.
 
-    python -m experiments.bench_rom [--steps 200] [--repeats 3] [--profile] [--out F.json]
+    python -m experiments.bench_rom [--steps 200] [--repeats 3] [--section-law compliant]
+                                    [--profile] [--out F.json]
 """
 from __future__ import annotations
 
@@ -41,10 +42,11 @@ def _policy(rng, n_steps, B, nz):
     return pH, T
 
 
-def bench(scene, epu, B, n_steps, tau, repeats, dt=600.0):
+def bench(scene, epu, B, n_steps, tau, repeats, dt=600.0, section_law="confined"):
     best_step, best_kernel, iters = np.inf, np.inf, []
     for rep in range(repeats):
-        m = RomModel(scene, batch_size=B, elements_per_unit=epu, tau_gel_s=tau)
+        m = RomModel(scene, batch_size=B, elements_per_unit=epu, tau_gel_s=tau,
+                     section_law=section_law)
         rng = np.random.default_rng(rep)
         pH, T = _policy(rng, n_steps + 10, B, scene.n_zones)
         for k in range(10):                           # warm-up (JIT load, state)
@@ -58,7 +60,8 @@ def bench(scene, epu, B, n_steps, tau, repeats, dt=600.0):
                 raise RuntimeError(f"step {k} failed: {st}")
             iters.append(st.iterations.mean())
         # kernel alone (same stimuli, replayed on a fresh model)
-        m2 = RomModel(scene, batch_size=B, elements_per_unit=epu, tau_gel_s=tau)
+        m2 = RomModel(scene, batch_size=B, elements_per_unit=epu, tau_gel_s=tau,
+                      section_law=section_law)
         conv = np.zeros(B, np.bool_)
         it = np.zeros(B, np.int64)
         ns = np.zeros(B, np.int64)
@@ -164,6 +167,8 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--batch", type=int, default=256)
     ap.add_argument("--profile", action="store_true")
+    ap.add_argument("--section-law", default="confined", choices=("confined", "compliant"),
+                    help="the ROM's section law (the envs' default: confined)")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     rows = []
@@ -173,15 +178,16 @@ def main(argv=None):
         sc = make()
         for epu in (2, 1):
             for tau_name, tau in (("R^2/D", None), ("600 s", 600.0)):
-                for B in (1, a.batch):
+                for B in sorted({1, a.batch}):
                     n = a.steps if B == 1 else max(5, a.steps // 20)
-                    t_step, t_kern, it = bench(sc, epu, B, n, tau, a.repeats)
+                    t_step, t_kern, it = bench(sc, epu, B, n, tau, a.repeats,
+                                               section_law=a.section_law)
                     rows.append(dict(scene=name, elements_per_unit=epu, gel_tau=tau_name,
                                      batch=B, step_us=t_step, kernel_us=t_kern,
                                      us_per_env=t_kern / B, iterations=it, target_us=target))
                     print(f"{name:18s} {epu:3d} {tau_name:>8s} {B:4d} {t_step:10.1f} "
                           f"{t_kern:10.1f} {t_kern / B:8.1f} {it:5.2f} {target:9.0f}")
-    result = {"rows": rows}
+    result = {"section_law": a.section_law, "rows": rows}
     if a.profile:
         result["profile"] = {}
         for name, (make, _) in SCENES.items():

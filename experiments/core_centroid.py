@@ -62,6 +62,7 @@ from experiments.eccentric_column import column
 from solver import scenes
 from solver.materials.smp_params import get_smp_preset
 from solver.rom import wall_modes as wm
+from solver.rom.gps_cell import _disc, _tri_grads
 
 SIGMA = 0.25
 NU_CORE = 0.0
@@ -74,21 +75,9 @@ def disc_mean_weights(nu, n_b=96, n_r=24):
     boundary displacement u_k at angles 2 pi k / n_b is sum_k W[:, k] @ u_k (P1 on a
     polar grid of n_b nodes per ring; the mean by one adjoint solve per component)."""
     th = 2 * math.pi * np.arange(n_b) / n_b
-    X = np.concatenate([np.zeros((1, 2))] + [(j / n_r) * np.column_stack([np.cos(th), np.sin(th)])
-                                             for j in range(1, n_r + 1)])
-    ring = [1 + (j - 1) * n_b + np.arange(n_b) for j in range(1, n_r + 1)]
-    k, kp = np.arange(n_b), (np.arange(n_b) + 1) % n_b
-    T = [np.column_stack([np.zeros(n_b, int), ring[0][k], ring[0][kp]])]
-    for a, b in zip(ring[:-1], ring[1:]):
-        T += [np.column_stack([a[k], b[k], b[kp]]), np.column_stack([a[k], b[kp], a[kp]])]
-    T = np.concatenate(T)
-    P = X[T]
-    d1, d2 = P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]
-    A = 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
-    g = np.zeros((len(T), 3, 2))
-    g[:, 1] = np.stack([d2[:, 1], -d2[:, 0]], -1) / (2 * A)[:, None]
-    g[:, 2] = np.stack([-d1[:, 1], d1[:, 0]], -1) / (2 * A)[:, None]
-    g[:, 0] = -g[:, 1] - g[:, 2]
+    X, T, A, outer = _disc(np.column_stack([np.cos(th), np.sin(th)]), np.zeros(2), n_r)
+    ring = [outer]
+    g, _ = _tri_grads(X, T)
     lam, mu = nu / ((1 + nu) * (1 - 2 * nu)), 0.5 / (1 + nu)
     Dm = np.array([[lam + 2 * mu, lam, 0], [lam, lam + 2 * mu, 0], [0, 0, mu]])
     B = np.zeros((len(T), 3, 6))

@@ -89,6 +89,17 @@ bars' per-column wall offsets differ by 0.40 / 0.19 / 0.40 mm in the same ratio,
 states. A faithful face needs that 3D pattern, and a nonlinear one: a linear 3D
 boundary layer (``experiments/end_zone_linear3d.py``) gets the wall top's tilt within
 0.04-0.08 deg but only about a third of the pattern term (+0.09 of the 2 x 4 block's).
+
+Since session 9's section law (the interiors within 0.2-1.6 % of the FEM's cyclic layer,
+``_cell_law``) the rod alone is within -0.8 / +1.3 % of the 2 x 4 / 2 x 8 blocks' FEM
+faces after Table 1 (+3.1 % for the 1 x 4 curling column), and this model's tilt there,
++0.077 deg (+0.136 curling), is the miss: the FEM's face shows +0.01-0.04 over the rod
+(its 2.5-3 mm references' interiors corrected to 0.75 mm). Its unloading drop matches
+(-0.35 to -0.39 deg against the FEM's -0.37 to -0.44; curling -0.85 against -0.87).
+The tilt comes from the columns' mean offsets alone (a gel / wall split that keeps each
+column's mean leaves it unchanged), which the bars make 0.031 mm apart on the 2 x 4
+block, the FEM's region means 0.155 mm apart while its face tilts as if 0.019: the
+face's in-region pattern, not the means, is what a model of the top must carry.
 """
 from __future__ import annotations
 

@@ -350,22 +350,13 @@ class GPSCell:
         """Per core: hole strain s (core area A_h (tau + s)^2, tau the wall's free Poisson
         contraction at lam) and its centroid shift beyond the section's affine image
         (full area-weighted least-squares fit of the in-plane displacement), mm."""
-        P = self.X[self.T]
-        Xe, Ue = P.mean(1), self.U[self.T].mean(1)
-        a = self.A
-        C, uc = (a[:, None] * Xe).sum(0) / a.sum(), (a[:, None] * Ue).sum(0) / a.sum()
-        R = Xe - C
-        G = np.linalg.solve((a[:, None, None] * R[:, :, None] * R[:, None, :]).sum(0),
-                            (a[:, None, None] * R[:, :, None] * (Ue - uc)[:, None, :]).sum(0)).T
         x = self.X + self.U
         lam = float(self.z[self.ndof])
         tau = math.sqrt(1.0 - self.nu * (lam * lam - 1.0))
+        shifts = self._shifts()
         out = []
         for k in range(self.n_cells):
             sel = self.reg == 1 + k
             ad = np.abs(_tri_grads(x, self.T[sel])[1]).sum()
-            Ag = a[sel].sum()
-            Xg = (a[sel, None] * Xe[sel]).sum(0) / Ag
-            ug = (a[sel, None] * Ue[sel]).sum(0) / Ag
-            out.append(dict(s=math.sqrt(ad / Ag) - tau, shift=(ug - uc) - G @ (Xg - C)))
+            out.append(dict(s=math.sqrt(ad / self.A[sel].sum()) - tau, shift=shifts[k]))
         return out
