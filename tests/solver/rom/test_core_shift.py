@@ -77,14 +77,17 @@ def test_gps_section_matches_the_cyclic_fem_relaxed(free_section):
     assert abs(m["shift"][0]) < 0.01 * abs(m["shift"][1])          # symmetric in x
 
 
-def _rom_relaxed_column(zero_shifts=False):
-    """The ROM's eccentric column relaxed like the FEM run (6 pH steps of 1 h, then a
-    1e6 s hold at pH 8, 360 K): interior rotation (deg/layer) and the middle element's
-    curvature shift of its core (mm, along the offset)."""
-    from solver.rom import RomModel
+def _eccentric_column():
     from solver.scenes.scene import Cell, Scene
     cells = tuple(Cell(0, j, 16.5, 16.5, (0.0, 0.25), (0.0, 0.25), zone=j) for j in range(16))
-    sc = Scene("curling", cells, 1, 16, 20.0, H_MM, "square", GEL, "liu", 2.0, plane="yz")
+    return Scene("curling", cells, 1, 16, 20.0, H_MM, "square", GEL, "liu", 2.0, plane="yz")
+
+
+def _rom_relaxed(sc, axis, zero_shifts=False):
+    """The ROM's long column ``sc`` relaxed like the FEM run (6 pH steps of 1 h, then a
+    1e6 s hold at pH 8, 360 K): interior rotation (deg/layer, toward the bending along
+    lateral ``axis``) and the middle element's curvature shift of its first core (mm)."""
+    from solver.rom import RomModel
     m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
     if zero_shifts:
         m.pt_cc = m.pt_cc.copy()
@@ -94,7 +97,7 @@ def _rom_relaxed_column(zero_shifts=False):
     assert m.step(8.0, 360.0, 1e6).ok
     e, j = 4, sc.Lv // 2
     d = np.diff(m.node_positions_mm()[0, 0], axis=0)
-    ang = np.degrees(np.arctan2(d[:, 1], d[:, 2]))
+    ang = np.degrees(np.arctan2(d[:, axis], d[:, 2]))
     rot = float(-(ang[j * e:(j + 1) * e].mean() - ang[(j - 1) * e:j * e].mean()))
     g = np.flatnonzero(m.sec.pt_wg > 0)
     mid = g[(m.sec.pt_off[j * e] <= g) & (g < m.sec.pt_off[j * e + 1])]
@@ -103,7 +106,8 @@ def _rom_relaxed_column(zero_shifts=False):
 
 @pytest.fixture(scope="module")
 def rom_relaxed():
-    return _rom_relaxed_column(), _rom_relaxed_column(zero_shifts=True)
+    sc = _eccentric_column()
+    return _rom_relaxed(sc, 1), _rom_relaxed(sc, 1, zero_shifts=True)
 
 
 def test_rom_curvature_shift_is_the_sections_body_load_shift(free_section, rom_relaxed):
@@ -136,3 +140,16 @@ def test_core_shifts_turn_the_rom_toward_the_exact_section(free_section, rom_rel
     (rot, _), (rot0, _) = rom_relaxed
     gps = math.degrees(k * H_MM)
     assert abs(rot - gps) < 0.5 * abs(rot0 - gps)
+
+
+def test_rom_relaxed_bending_row_matches_the_exact_section():
+    """The same for the 2 x 16 block's row (16 / 17 mm cores, bending along x): within
+    3 % (measured +1.3 % against this mesh's 0.3407 deg/layer; the ROM's rotation grows
+    1.3 % over the hold where the FEM's cyclic layer does not, see test_accuracy)."""
+    from solver import scenes
+    c = GPSCell([(16.0, 0.0, 0.0), (17.0, 0.0, 0.0)], 20.0, "square", GEL, 2.0, 10.0, 0.35,
+                axis=0, N=64, n_r=4, n_disc=12)
+    _, _, k, _ = c.path(8.0, 12)[-1]
+    gps = abs(math.degrees(k * H_MM))
+    rot, _ = _rom_relaxed(scenes.bending_block(2, 16, 1.0, gel=GEL, smp="liu"), 0)
+    assert rot == pytest.approx(gps, rel=0.03)
