@@ -7,12 +7,12 @@ layer with the cyclic constraint (top face = rigid map of the bottom face, free 
 is that interior with no ends: the map's rotation angle is the rotation per layer.
 
     python -m experiments.cyclic_interior [--cases 2x16 C1x16] [--meshes 3 2.5 2 1.5 1]
-        [--check] [--unload | --stiffness] [--smp-law neo_hookean] [--out FILE.json]
+        [--check] [--unload | --stiffness | --hold] [--smp-law neo_hookean] [--out FILE.json]
 
 (the test reference's runs: the default cases on 3 ... 0.75 mm, ``--unload`` on 2 / 1.5 /
 1 mm, ``--smp-law neo_hookean`` on 2.5 ... 1 mm, ``--stiffness --cases 1x16 2x16`` on 3 ...
-1 mm, ``--cases 2t05 3t05 C1d1c14 --meshes 1.5 1``; about 40 min in all, most of it the
-0.75 mm runs)
+1 mm, ``--cases 2t05 3t05 C1d1c14 --meshes 1.5 1``, ``--cases E16.5 --meshes 1.5 1
+--hold``; about 40 min in all, most of it the 0.75 mm runs)
 
 Each case runs Table 1's actuation (steps 1-6: pH 3 ... 8 at 360 K, 4 ramps per step,
 as the long blocks) on the middle layer of a 3-layer block of the same cells (the
@@ -22,6 +22,18 @@ prints the long blocks' cached interiors at the same meshes beside it. Results t
 entry is kept, so meshes can be added run by run). ``--unload`` runs the whole
 ``scenes.lock_and_unload`` (keys ``case@mesh+unload``), ``--smp-law neo_hookean`` the
 other finite-strain form (``cyclic_interior_neo_hookean.json``).
+
+Session 9: the ROM against these interiors (same history, finest mesh) after its core
+shifts (``solver.rom.core_shift``) and each fibre's lateral relaxation (``_cell_law``,
+"Cores"): 2 x 16 0.34009 (-0.2 %), curling column 0.50100 (-1.6 %), E16.5 0.48373
+(-0.8 %), 2t05 / 3t05 +1.5 / +0.8 %, C1d1c14 / C1d05 / C1d15 +1.1 / +0.8 / +0.6 %
+(the last two against 1.5 mm); neo-Hookean 2 x 16 -1.0 %, curling -8.2 %. The exact 2D
+section (``solver.rom.gps_cell``) settles the analysis below: E16.5 relaxed
+(``--hold``: 0.48981 / 0.49421 deg/layer at 1.5 / 1 mm, strain 0.12192 / 0.12253, core
+shift 0.0081 / 0.0082 mm) is 0.4979 / 0.1220 / 0.0082 there (converged in its mesh);
+its core shift is 0.0034 rollers + 0.0031 from the curved fibres' in-plane load + 0.0016
+from the gradient, and the gradient relaxes fully (the Dirichlet-cell estimate of ~0.4
+below was wrong); the ROM with all three is within 0.5 % of it at nu 0 / 0.2 / 0.35.
 
 Measured (Table 1's actuation, deg/layer; session 8):
 
