@@ -241,7 +241,7 @@ def core_shifts_fem(sol, sc):
         c = cell_of_col[i]
         row.append((c.d_bottom_mm, c.offset_bottom_mm[0], c.offset_bottom_mm[1]))
     cs = core_shift.core_constants(row, sc.D_mm, sc.outer, smp.nu, sc.gel, sc.ref_pH,
-                                   smp.E_inf_MPa)
+                                   smp.E_inf_MPa, smp.strain_law)
     out = []
     for i in range(sc.Lh):
         g = (reg == 0) & (col == i)

@@ -99,7 +99,9 @@ part's stiffness (a compressed core softens the section) in the tangent.
 Measured, both changes of session 9 (core shifts, relaxed gradient) against the FEM's
 cyclic layer on the same history (``experiments/cyclic_interior``, finest mesh): long
 curling column -6.6 -> -1.6 % (0.75 mm, whose FEM still rises), eccentric column -5.6
--> -0.8 %, 2 x 16 block -1.1 -> -0.2 %, the other sections within +-1.6 %.
+-> -0.8 %, 2 x 16 block -1.1 -> -0.2 %, the other sections within +-1.6 %; with the
+neo-Hookean SMP law 2 x 16 -1.5 -> -0.8 %, curling column -11.3 -> -6.6 % (its relaxed
+eccentric interior 4.6 % below the exact neo-Hookean section).
 
 State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent, dgam, dkx, dky)
 (lam and ds/dlam: a linear predictor for the next solve; the fibre's stress and

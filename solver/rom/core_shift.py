@@ -42,15 +42,17 @@ PH_PATH_END = 12.0
 PH_PATH_STEPS = 12
 
 
-def _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa):
+def _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law="svk"):
     """The nonlinear section (``gps_cell``) swelling from the reference pH toward
     ``PH_PATH_END`` at zero axial force, no bending: the cell and its states."""
     from .gps_cell import GPSCell
-    c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8)
+    c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8,
+                wall_law=law)
     try:
         path = c.path(PH_PATH_END, PH_PATH_STEPS, lam=None, k=0.0)
     except RuntimeError:
-        c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8)
+        c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8,
+                    wall_law=law)
         path = c.path(8.0, PH_PATH_STEPS // 2, lam=None, k=0.0)
     return c, path
 
@@ -72,12 +74,12 @@ def rollers_shift_fit(path, n_cells):
     return coef, rng
 
 
-def solve_constants(cells, D, outer, nu, gel, ref_pH, E_wall_MPa):
+def solve_constants(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law="svk"):
     """(Lh, 12) per core: the rollers shift cubic along x and y (6, ``rollers_shift_fit``),
     its fitted hole-strain range (2), and its load compliance (Cxx, Cxy, Cyx, Cyy) times
     the wall modulus (``gps_cell.GPSCell.load_compliance`` at the path's last state:
     mm per N/mm at 1 MPa)."""
-    c, path = _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa)
+    c, path = _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law)
     coef, rng = rollers_shift_fit(path, len(cells))
     out = np.zeros((len(cells), 12))
     out[:, 0:6] = coef.reshape(len(cells), 6)
@@ -95,13 +97,14 @@ def solve_constants(cells, D, outer, nu, gel, ref_pH, E_wall_MPa):
 
 
 @functools.lru_cache(maxsize=1024)
-def _cached(key, D, outer, nu, gel, ref_pH, E_wall_MPa):
-    return solve_constants(key, D, outer, nu, gel, ref_pH, E_wall_MPa)
+def _cached(key, D, outer, nu, gel, ref_pH, E_wall_MPa, law):
+    return solve_constants(key, D, outer, nu, gel, ref_pH, E_wall_MPa, law)
 
 
-def core_constants(cells, D, outer, nu, gel, ref_pH, E_wall_MPa):
-    """``solve_constants`` cached on the geometry (rounded to 1e-9 mm) and materials."""
+def core_constants(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law="svk"):
+    """``solve_constants`` cached on the geometry (rounded to 1e-9 mm), materials and the
+    wall's finite-strain law (``SMPParams.strain_law``)."""
     key = tuple((round(float(d), 9), round(float(ox), 9), round(float(oy), 9))
                 for d, ox, oy in cells)
     return _cached(key, float(D), str(outer), float(nu), gel, float(ref_pH),
-                   float(E_wall_MPa))
+                   float(E_wall_MPa), str(law))

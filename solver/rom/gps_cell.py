@@ -5,8 +5,8 @@ and F = [[I + grad u, 0], [0, F_zz]] with F_zz = lam + k y_def (sections plane i
 deformed coordinates, y_def along ``axis``; the energy's dependence on y_def is the
 curved fibres' in-plane load P_zz k). Both materials are the full model's own laws:
 the gel through ``materials._gel_stress.gel_pk2`` (drained, Donnan, at the bath pH) and
-the wall St Venant-Kirchhoff at its relaxed modulus E_inf (the rubbery state in which
-shapes form). P1 triangles: the wall's O-grid (``wall_modes._row_mesh``, quads split)
+the wall St Venant-Kirchhoff (or the SMP law's neo-Hookean form, ``wall_law``) at its
+relaxed modulus E_inf (the rubbery state in which shapes form). P1 triangles: the wall's O-grid (``wall_modes._row_mesh``, quads split)
 and each core's disc (``_disc``), sharing the hole nodes; total-Lagrangian Newton on
 (u, lam, k) with the axial force and moment prescribed (or lam / k held), along a pH
 path from the reference pH (continuation with step halving). Relaxed and elastic: the
@@ -62,11 +62,30 @@ def _tri_grads(X, T):
     return g, A
 
 
+_VOIGT = ((0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (0, 2))
+
+
+def _nh(C, lam, mu):
+    """Compressible neo-Hookean (the SMP law's "neo_hookean" form, ``_smp_kernels``):
+    S = mu (I - C^-1) + lam ln J C^-1 and its tangent, Voigt (engineering shear)."""
+    Ci = np.linalg.inv(C)
+    lnJ = 0.5 * np.log(np.linalg.det(C))
+    S3 = mu * (np.eye(3) - Ci) + (lam * lnJ)[:, None, None] * Ci
+    S = np.stack([S3[:, i, j] for i, j in _VOIGT], -1)
+    a = mu - lam * lnJ
+    D = np.zeros((len(C), 6, 6))
+    for A, (i, j) in enumerate(_VOIGT):
+        for B, (k, l) in enumerate(_VOIGT):
+            D[:, A, B] = (lam * Ci[:, i, j] * Ci[:, k, l] +
+                          a * (Ci[:, i, k] * Ci[:, j, l] + Ci[:, i, l] * Ci[:, j, k]))
+    return S, D
+
+
 class GPSCell:
     """One row section (cells as ``wall_modes.solve_row``: (d, ox, oy) per column)."""
 
     def __init__(self, cells, D, outer, gel, ref_pH, E_wall_MPa, nu, axis=1,
-                 N=N_CIRC, n_r=N_RAD, n_disc=N_DISC):
+                 N=N_CIRC, n_r=N_RAD, n_disc=N_DISC, wall_law="svk"):
         from ..materials.gel import GelLaw
         X, Q, qcell, loops = wm._row_mesh(cells, D, outer, N, n_r)
         Q = wm._orient(X, Q)
@@ -101,6 +120,10 @@ class GPSCell:
         self.Dw[[0, 1, 2], [0, 1, 2]] += 2 * mu
         self.Dw[[3, 4, 5], [3, 4, 5]] = mu
         self.nu = float(nu)
+        if wall_law not in ("svk", "neo_hookean"):
+            raise ValueError(f"wall_law {wall_law!r} is not 'svk' or 'neo_hookean'")
+        self.wall_law = wall_law
+        self._lam_l, self._mu = lam_l, mu
         self.axis = int(axis)
         #: sections plane in deformed coordinates (F_zz = lam + k y_def: the curved
         #: fibres' axial stress loads the section in-plane, P_zz k); False: in reference
@@ -138,10 +161,13 @@ class GPSCell:
         Dt = np.zeros((m, 6, 6))
         w = self.reg == 0
         C = np.einsum("nki,nkj->nij", F[w], F[w])
-        E = np.stack([0.5 * (C[:, 0, 0] - 1), 0.5 * (C[:, 1, 1] - 1), 0.5 * (C[:, 2, 2] - 1),
-                      C[:, 0, 1], C[:, 1, 2], C[:, 0, 2]], -1)
-        S[w] = E @ self.Dw.T
-        Dt[w] = self.Dw
+        if self.wall_law == "svk":
+            E = np.stack([0.5 * (C[:, 0, 0] - 1), 0.5 * (C[:, 1, 1] - 1),
+                          0.5 * (C[:, 2, 2] - 1), C[:, 0, 1], C[:, 1, 2], C[:, 0, 2]], -1)
+            S[w] = E @ self.Dw.T
+            Dt[w] = self.Dw
+        else:
+            S[w], Dt[w] = _nh(C, self._lam_l, self._mu)
         g = ~w
         Sg = np.zeros((int(g.sum()), 6))
         Dg = np.zeros((int(g.sum()), 6, 6))

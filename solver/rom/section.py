@@ -398,7 +398,7 @@ def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk",
             cc = wall_modes.row_constants_nonlinear(row, scene.D_mm, scene.outer, nu, law)
             shifts = (np.zeros((scene.Lh, 12)) if E_wall_MPa is None else
                       core_shift.core_constants(row, scene.D_mm, scene.outer, nu, scene.gel,
-                                                scene.ref_pH, E_wall_MPa))
+                                                scene.ref_pH, E_wall_MPa, law))
             pts = range(int(sec.pt_off[g]), int(sec.pt_off[g + 1]))
             wcol = np.zeros(scene.Lh)
             for p in pts:

@@ -37,10 +37,12 @@ def _fem_relaxed():
     return min(runs, key=lambda r: r["mesh_size_mm"])
 
 
-def test_gps_tangent_is_the_residual_derivative():
+@pytest.mark.parametrize("law", ["svk", "neo_hookean"])
+def test_gps_tangent_is_the_residual_derivative(law):
     """Newton's matrix (incl. the curved fibres' load and the (lam, k) couplings) against
-    central differences of the residual, at a random bent, swollen state."""
-    c = _gps(N=24, n_r=2, n_disc=4)
+    central differences of the residual, at a random bent, swollen state, with either
+    finite-strain form of the wall."""
+    c = _gps(N=24, n_r=2, n_disc=4, wall_law=law)
     c._pH = 6.0
     rng = np.random.default_rng(1)
     z = c.z.copy()
