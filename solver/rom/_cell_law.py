@@ -62,7 +62,8 @@ dl - (gamma_s / Pi_ss) C_d, linearised about the core's state, against the gel a
 wall's hoop stiffness (C_d the history of its hoop strain deviation dgamma = gamma_s ds
 + gamma_l dl, its own Prony recursion per point), so its stress is P(lam_bar) + P_cond
 dl + C_d (gamma_l + ds/dlam gamma_s) and the section tangent P_cond on every point.
-Measured against the exact 2D section (``gps_cell``, the relaxed eccentric interior):
+Measured against the exact 2D section (``gps_cell``, the relaxed eccentric interior,
+``python -m experiments.exact_section``):
 a gradient held at the core's lateral state (the tangent at fixed s, as until session
 9) leaves the section 5 % too stiff in bending at nu 0.35 (0.2 % at nu 0.2), the
 relaxed one is within 0.5 % at nu 0 / 0.2 / 0.35 (+1.0 / +0.2 / -0.2 % against the

@@ -5,8 +5,9 @@ reference position. Two effects move a core off that image, measured exactly on 
 2D nonlinear section (``gps_cell``: the full model's gel and wall laws in generalized
 plane strain), whose free eccentric column (16.5 mm core 0.25 mm off centre, the
 curling cell's mean section) turns 0.4979 deg/layer relaxed at pH 8 (converged in its
-mesh), where the 3D FEM's cyclic layer gives 0.4898 at 1.5 mm and rises with refinement
-(``tests/solver/rom/test_core_shift.py``):
+mesh), where the 3D FEM's cyclic layer gives 0.4898 / 0.4942 at 1.5 / 1 mm
+(``tests/solver/rom/test_core_shift.py``; the table of sections against the ROM:
+``python -m experiments.exact_section``):
 
 * Rollers shift. An eccentric core (or one in an unequal row) expands toward its thin
   wall: 0.0034 mm at the validation gel's hole strain 0.31 (the 3D rollers cell 0.0033);
