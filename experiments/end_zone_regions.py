@@ -8,8 +8,8 @@ end_zones``) give each column one uniform offset of its gel top (dg) and one of 
 top (dw) relative to the rod's top section, and tilt the face by their area-weighted
 first moment. This script measures the same quantities on the FEM (reference-area-
 weighted mean top z of each column's gel region and wall region, relative to the ROM's
-rod top plane: the ROM's interior matches the FEM's section planes at mid-height to
-0.7 % on the 2 x 4 block) for single columns of three core sizes and the 2 x 4 block,
+rod top plane at the region's deformed x since session 9: the ROM's interior matches the
+FEM's section planes at mid-height to 0.7 % on the 2 x 4 block) for single columns of three core sizes and the 2 x 4 block,
 after Table 1 and after unloading, and feeds the FEM's own region means to the ROM's
 tilt formula.
 
@@ -70,8 +70,12 @@ def fem_top(scene, mesh_size_mm):
     def means(mesh, x):
         if not regs:
             regs.update(column_regions(mesh, scene.length_mm, scene.D_mm, scene.Lh))
-        return {f"{'gel' if reg == 0 else 'wall'}{i}": float((w * x[n, 2]).sum() / w.sum())
-                for (reg, i), (n, w) in regs.items()}
+        out = {}
+        for (reg, i), (n, w) in regs.items():
+            name = f"{'gel' if reg == 0 else 'wall'}{i}"
+            out[name] = float((w * x[n, 2]).sum() / w.sum())
+            out[name + "_x"] = float((w * x[n, 0]).sum() / w.sum())     # deformed x
+        return out
     r = R.fem_run(scene, scenes.lock_and_unload(), mesh_size_mm, 4, extra=means)
     if not r["converged"]:
         raise RuntimeError(f"FEM did not converge: {r['message']}")
@@ -90,7 +94,7 @@ def formula_angle(ez, dg, dw):
 def rom_top(scene, fem):
     """ROM (compliant law, end zones) after Table 1 and unloading: per state the FEM's
     region means relative to the ROM's rod top plane (tip z incl. the base zone's extra
-    length, the tangent's slope dz/dx; FEM frame: column i at x = i D), the ROM's dg, dw,
+    length, the tangent's slope dz/dx) at the region's deformed x, the ROM's dg, dw,
     N*, rod and face angles, and the face angle of the ROM's formula fed with the FEM's
     means (at that state), plus the end-zone object's column data."""
     D, Lh = scene.D_mm, scene.Lh
@@ -101,9 +105,13 @@ def rom_top(scene, fem):
         tip = m.tip_position_mm()[0, 0]
         t = m._local_nodes()[1][0, 0, -1]
         z_tip, slope = tip[2] + ez.corrections()[3], -t[0] / t[2]
-        zr = [z_tip + slope * (i * D - tip[0]) for i in range(Lh)]
-        fg = [f[f"gel{i}"] - zr[i] for i in range(Lh)]
-        fw = [f[f"wall{i}"] - zr[i] for i in range(Lh)]
+        # the rod's top plane at each region's deformed x (its columns spread by the
+        # frame's lateral stretch, ~1.19 at the top face: at the reference x = i D the
+        # rod's tilt would put slope (mu - 1) D / 2 into each column's offset)
+        fg = [f[f"gel{i}"] - z_tip - slope * (f.get(f"gel{i}_x", i * D) - tip[0])
+              for i in range(Lh)]
+        fw = [f[f"wall{i}"] - z_tip - slope * (f.get(f"wall{i}_x", i * D) - tip[0])
+              for i in range(Lh)]
         per[:] = ez.cols[0]["per"]
         return dict(fem_gel=fg, fem_wall=fw, rom_gel=ez.dg.tolist(), rom_wall=ez.dw.tolist(),
                     Nstar=ez.Nstar.tolist(), rod_deg=float(m.bending_angle_deg()[0, 0]),

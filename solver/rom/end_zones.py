@@ -76,30 +76,34 @@ do not grow with the core (gel 1.03 / 1.04 / 0.99, wall 0.87 / 0.85 / 0.83 for 1
 17 mm cores) while the bars' grow with its radius (1.16 / 1.23 / 1.30 and 0.97 / 1.02 /
 1.06): the relief length is the cell's, not the core's. On unloading (glassy wall) the
 gel's sink compliance scales with the core in both (FEM 1.41 / 1.56 / 1.71, ROM 1.50 /
-1.62 / 1.75). On the 2 x 4 block the FEM's two wall tops sit alike (-1.12 / -1.16 mm
-after Table 1: the frame is one body) where the per-column bars put them 0.4 mm apart
-(-1.35 / -1.75); and the tilt formula fed with the FEM's own region means gives 1.669 /
-1.236 deg against the FEM's 1.405 / 1.000 after Table 1 / unloading: the face plane
+1.62 / 1.75). The block figures that follow are session 9's, with the rod plane read
+at each region's deformed x (before, at the columns' reference x i D, the rod's tilt
+times the frame's lateral spread, ~0.045 mm per column on the 2 x 4 block, had entered
+the offsets and doubled the pattern term below). On the 2 x 4 block after Table 1 the
+FEM's wall tops are -1.06 / -1.18 mm (16 / 17 mm cores), its gel tops +1.34 / +1.28,
+where the per-column bars put the walls 0.40 mm apart (-1.35 / -1.75) and the gels
++1.62 / +1.63; the tilt formula fed with the FEM's own region means gives 1.531 / 1.103
+deg against the FEM's face 1.405 / 1.000 after Table 1 / unloading, so the face also
 depends on the pattern inside the regions (outer walls lower than the shared one, gel
-domes riding on their rims), which the bars' wall asymmetry happens to stand in for.
-That pattern term (formula with the FEM's means minus the FEM's face) scales with the
-core difference and is locked through unloading: +0.26 / +0.24 deg (2 x 4), +0.13 /
-+0.12 (xi_t 0.5), +0.39 / +0.36 (2 x 8, incl. the rod's own error over 80 mm), and the
-bars' per-column wall offsets differ by 0.40 / 0.19 / 0.40 mm in the same ratio, both
-states. A faithful face needs that 3D pattern, and a nonlinear one: a linear 3D
-boundary layer (``experiments/end_zone_linear3d.py``) gets the wall top's tilt within
-0.04-0.08 deg but only about a third of the pattern term (+0.09 of the 2 x 4 block's).
+domes riding on their rims). That pattern term (formula with the FEM's means minus the
+FEM's face) is locked through unloading: +0.13 / +0.10 deg (2 x 4), +0.07 / +0.05 (xi_t
+0.5), +0.14 / +0.11 (2 x 8), curling column +0.16 / +0.01. A faithful face needs it: a
+linear 3D boundary layer (``experiments/end_zone_linear3d.py``) gets the wall top's
+tilt within 0.04-0.08 deg but only part of the pattern term (+0.09 of the 2 x 4 block's,
+against the old reading's +0.26).
 
 Since session 9's section law (the interiors within 0.2-1.6 % of the FEM's cyclic layer,
 ``_cell_law``) the rod alone is within -0.8 / +1.3 % of the 2 x 4 / 2 x 8 blocks' FEM
 faces after Table 1 (+3.1 % for the 1 x 4 curling column), and this model's tilt there,
-+0.077 deg (+0.136 curling), is the miss: the FEM's face shows +0.01-0.04 over the rod
-(its 2.5-3 mm references' interiors corrected to 0.75 mm). Its unloading drop matches
-(-0.35 to -0.39 deg against the FEM's -0.37 to -0.44; curling -0.85 against -0.87).
-The tilt comes from the columns' mean offsets alone (a gel / wall split that keeps each
-column's mean leaves it unchanged), which the bars make 0.031 mm apart on the 2 x 4
-block, the FEM's region means 0.155 mm apart while its face tilts as if 0.019: the
-face's in-region pattern, not the means, is what a model of the top must carry.
++0.077 deg (+0.136 curling), is the miss. The FEM's section planes follow the rod up to
+the top layer's middle (2 x 4, 3 mm, actuated: 0.347 / 0.674 / 1.029 / 1.225 deg at z =
+10 / 20 / 30 / 35 mm against the rod's ~0.34 / 0.68 / 1.02 / 1.19), and its face is
++0.03 deg over the rod there, whose lateral stretch (1.19) the least-squares plane in
+deformed coordinates divides out (the plane fitted on reference x: 1.666 deg, on the
+affine image 1.398, the non-affine lateral part -0.02). This model's unloading drop
+matches (-0.35 to -0.39 deg against the FEM's -0.37 to -0.44; curling -0.85 against
+-0.87). The tilt comes from the columns' mean offsets alone (a gel / wall split that
+keeps each column's mean leaves it unchanged).
 """
 from __future__ import annotations
 

@@ -65,7 +65,7 @@ ROM_SUBSTEPS = 24
 #: face 3-7 % (experiments/rom_vs_fem.py, CASES; with the neo-Hookean SMP law the FEM
 #: converges on uniform meshes, experiments/smp_law_study.py). Region by region
 #: (experiments/end_zone_regions.py) the bars' offsets are 12-31 % too large at pH 8 and
-#: the tilt formula itself, fed with the FEM's region means, misses by 0.26 deg on B2x4:
+#: the tilt formula itself, fed with the FEM's region means, misses by 0.13 deg on B2x4:
 #: the agreement that remains is partly compensation (solver/rom/end_zones.py).
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
     ("B2x2", "table1", "angle"): 0.111,
