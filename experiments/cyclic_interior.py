@@ -211,6 +211,7 @@ def core_shifts_fem(sol, sc):
     the curvature part)."""
     from solver.materials.smp_params import get_smp_preset
     from solver.rom import core_shift
+    from solver.rom.gps_cell import affine_shifts
     smp = get_smp_preset(sc.smp) if isinstance(sc.smp, str) else sc.smp
     H = sol.hexes
     z0 = sol.nodes[sol.bottom, 2].min()
@@ -225,11 +226,8 @@ def core_shifts_fem(sol, sc):
         d1, d2 = V[:, 2] - V[:, 0], V[:, 3] - V[:, 1]
         return np.abs(0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]))
     a, ad = area(P), area(p)
-    Xe, Ue = P.mean(1), (p - P).mean(1)
-    C, uc = (a[:, None] * Xe).sum(0) / a.sum(), (a[:, None] * Ue).sum(0) / a.sum()
-    Rr = Xe - C
-    G = np.linalg.solve((a[:, None, None] * Rr[:, :, None] * Rr[:, None, :]).sum(0),
-                        (a[:, None, None] * Rr[:, :, None] * (Ue - uc)[:, None, :]).sum(0)).T
+    gels = [(reg == 0) & (col == i) for i in range(sc.Lh)]
+    shifts = affine_shifts(P.mean(1), (p - P).mean(1), a, gels)
     chord = np.linalg.norm(sol.Q @ sol.nodes[sol.bottom].mean(0) + sol.t -
                            sol.nodes[sol.bottom].mean(0))
     lam = chord / sc.h_mm
@@ -243,15 +241,11 @@ def core_shifts_fem(sol, sc):
     cs = core_shift.core_constants(row, sc.D_mm, sc.outer, smp.nu, sc.gel, sc.ref_pH,
                                    smp.E_inf_MPa, smp.strain_law)
     out = []
-    for i in range(sc.Lh):
-        g = (reg == 0) & (col == i)
-        Xg = (a[g, None] * Xe[g]).sum(0) / a[g].sum()
-        ug = (a[g, None] * Ue[g]).sum(0) / a[g].sum()
-        shift = (ug - uc) - G @ (Xg - C)
+    for i, g in enumerate(gels):
         s = math.sqrt(ad[g].sum() / a[g].sum()) - tau
-        a = cs[i, :6].reshape(2, 3)
-        out.append(dict(shift_mm=shift.tolist(), hole_strain=s,
-                        rollers_shift_mm=(a @ np.array([s, s * s, s ** 3])).tolist()))
+        coef = cs[i, :6].reshape(2, 3)
+        out.append(dict(shift_mm=shifts[i].tolist(), hole_strain=s,
+                        rollers_shift_mm=(coef @ np.array([s, s * s, s ** 3])).tolist()))
     return out
 
 

@@ -32,6 +32,7 @@ from solver.materials import fig3a_validation
 from solver.materials.smp_params import get_smp_preset
 from solver.rom import RomModel
 from solver.rom.gps_cell import GPSCell
+from solver.rom.section import CC_SHIFT
 from solver.scenes.scene import Cell, Scene
 
 GEL = fig3a_validation(0.10)
@@ -79,7 +80,7 @@ def rom_relaxed(case, shifts=True):
     m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
     if not shifts:
         m.pt_cc = m.pt_cc.copy()
-        m.pt_cc[:, 20:32] = 0.0
+        m.pt_cc[:, CC_SHIFT] = 0.0
     for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
         assert m.step(float(p), 360.0, 3600.0).ok
     assert m.step(8.0, 360.0, 1e6).ok

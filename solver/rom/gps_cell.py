@@ -62,6 +62,22 @@ def _tri_grads(X, T):
     return g, A
 
 
+def affine_shifts(Xe, Ue, a, groups):
+    """(len(groups), 2): per group of elements (boolean masks), its area-weighted mean
+    in-plane displacement beyond the whole section's area-weighted least-squares affine
+    fit of Ue on Xe (element centroids and displacements, reference areas a)."""
+    C, uc = (a[:, None] * Xe).sum(0) / a.sum(), (a[:, None] * Ue).sum(0) / a.sum()
+    R = Xe - C
+    G = np.linalg.solve((a[:, None, None] * R[:, :, None] * R[:, None, :]).sum(0),
+                        (a[:, None, None] * R[:, :, None] * (Ue - uc)[:, None, :]).sum(0)).T
+    out = np.zeros((len(groups), 2))
+    for k, sel in enumerate(groups):
+        Ag = a[sel].sum()
+        out[k] = ((a[sel, None] * Ue[sel]).sum(0) / Ag - uc -
+                  G @ ((a[sel, None] * Xe[sel]).sum(0) / Ag - C))
+    return out
+
+
 _VOIGT = ((0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (0, 2))
 
 
@@ -125,10 +141,6 @@ class GPSCell:
         self.wall_law = wall_law
         self._lam_l, self._mu = lam_l, mu
         self.axis = int(axis)
-        #: sections plane in deformed coordinates (F_zz = lam + k y_def: the curved
-        #: fibres' axial stress loads the section in-plane, P_zz k); False: in reference
-        #: coordinates (no such load)
-        self.follow = True
         #: the curved fibres' in-plane load P_zz k in the equilibrium (False: left out, a
         #: non-conservative diagnostic that isolates it)
         self.body_load = True
@@ -155,7 +167,7 @@ class GPSCell:
         m = len(self.T)
         F = np.zeros((m, 3, 3))
         F[:, :2, :2] = np.eye(2) + np.einsum("mak,mai->mik", self.g, U[self.T])
-        yd = (self.X[self.T] + (U[self.T] if self.follow else 0.0)).mean(1)[:, self.axis]
+        yd = (self.X[self.T] + U[self.T]).mean(1)[:, self.axis]
         F[:, 2, 2] = lam + k * yd
         S = np.zeros((m, 6))
         Dt = np.zeros((m, 6, 6))
@@ -200,8 +212,7 @@ class GPSCell:
         B[:, 2] = g[:, :, 1:2] * F[:, None, :2, 0] + g[:, :, 0:1] * F[:, None, :2, 1]
         B = B.reshape(len(A), 3, 6)
         ea = np.zeros(6)
-        if self.follow:
-            ea[self.axis::2] = 1.0 / 3.0                 # d y_def / d u (element)
+        ea[self.axis::2] = 1.0 / 3.0                     # d y_def / d u (element)
         bl = 1.0 if self.body_load else 0.0
         fe = np.einsum("mia,mi,m->ma", B, S, A) + bl * (A * Pzz * k)[:, None] * ea[None]
         r = np.zeros(n2 + 2)
@@ -315,7 +326,6 @@ class GPSCell:
         lu = spl.splu(K[fr][:, fr].tocsc())
         wall = self.reg == 0
         out = np.zeros((self.n_cells, 2, 2))
-        z0 = self.z
         for i in range(self.n_cells):
             core = self.reg == 1 + i
             for ax in range(2):
@@ -325,52 +335,15 @@ class GPSCell:
                     np.add.at(f, 2 * self.T[sel].ravel() + ax, np.repeat(w, 3))
                 dz = np.zeros(n2 + 2)
                 dz[fr] = lu.solve(f[fr])
-                self.z = z0.copy()
-                self.z[:n2] = dz[:n2]
-                out[i, :, ax] = self._shifts()[i]
-        self.z = z0
+                out[i, :, ax] = self._shifts(dz[:n2].reshape(-1, 2))[i]
         return out
-
-    def bending_stiffness(self, follow=None):
-        """dM/dk at the current state with the axial force held (u and lam condensed),
-        N mm^2; ``follow`` False: without the curved fibres' in-plane load."""
-        keep = self.follow
-        if follow is not None:
-            self.follow = bool(follow)
-        try:
-            _, K, _ = self._system(self.z)
-        finally:
-            self.follow = keep
-        n2 = self.ndof
-        r = np.concatenate([self.free, np.array([n2])])
-        Krr = K[r][:, r].tocsc()
-        Krk = K[r][:, [n2 + 1]].toarray().ravel()
-        return float(K[n2 + 1, n2 + 1] - Krk @ spl.spsolve(Krr, Krk))
-
-    def core_forces(self):
-        """Per core: its own axial force (sum of P_zz A over its triangles), N."""
-        F, S6, _, _, _ = self._stress(self.U, self.z[self.ndof], self.z[self.ndof + 1])
-        P = F[:, 2, 2] * S6[:, 2] * self.A
-        return np.array([P[self.reg == 1 + k].sum() for k in range(self.n_cells)])
 
     # ------------------------------------------------------------------ output
-    def _shifts(self):
-        """Per core: its centroid displacement beyond the section's affine image (the
-        area-weighted least-squares fit of the in-plane displacement U), (n_cells, 2)."""
-        P = self.X[self.T]
-        Xe, Ue = P.mean(1), self.U[self.T].mean(1)
-        a = self.A
-        C, uc = (a[:, None] * Xe).sum(0) / a.sum(), (a[:, None] * Ue).sum(0) / a.sum()
-        R = Xe - C
-        G = np.linalg.solve((a[:, None, None] * R[:, :, None] * R[:, None, :]).sum(0),
-                            (a[:, None, None] * R[:, :, None] * (Ue - uc)[:, None, :]).sum(0)).T
-        out = np.zeros((self.n_cells, 2))
-        for k in range(self.n_cells):
-            sel = self.reg == 1 + k
-            Ag = a[sel].sum()
-            out[k] = ((a[sel, None] * Ue[sel]).sum(0) / Ag - uc -
-                      G @ ((a[sel, None] * Xe[sel]).sum(0) / Ag - C))
-        return out
+    def _shifts(self, U):
+        """Per core: its centroid displacement beyond the section's affine image under the
+        in-plane displacement U (``affine_shifts``), (n_cells, 2)."""
+        return affine_shifts(self.X[self.T].mean(1), U[self.T].mean(1), self.A,
+                             [self.reg == 1 + k for k in range(self.n_cells)])
 
     def measure(self):
         """Per core: hole strain s (core area A_h (tau + s)^2, tau the wall's free Poisson
@@ -379,7 +352,7 @@ class GPSCell:
         x = self.X + self.U
         lam = float(self.z[self.ndof])
         tau = math.sqrt(1.0 - self.nu * (lam * lam - 1.0))
-        shifts = self._shifts()
+        shifts = self._shifts(self.U)
         out = []
         for k in range(self.n_cells):
             sel = self.reg == 1 + k

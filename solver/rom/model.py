@@ -240,8 +240,8 @@ class RomModel:
         self._g = np.zeros((B, self.n_rods * s.n_el, 3))
         self._hs = np.zeros((B, int(s.sh_off[-1]), 3, self.nb))
         self._sr = np.zeros((B, self.n_rods * s.n_el, 6))
-        # gel state (gamma, s, lam, ds/dlam, P, dP, dgam) and its Prony branch stresses
-        # / k11 (core hoop, then gradient; ``_cell_law``)
+        # gel state (gamma, s, lam, ds/dlam, P, dP, dgam, dkx, dky) and its Prony branch
+        # stresses / k11 (core hoop, gradient, curvature shift x, y; ``_cell_law``)
         self._cq = np.zeros((B, s.n_pts, 9))
         self._cqh = np.zeros((B, s.n_pts, 4 * self.nb))
         self._pH = np.zeros((B, self.n_cells))

@@ -346,6 +346,8 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
 # ------------------------------------------------------- compliant-law constants
 #: columns of the compliant law's per-point cell constants (``cell_constants``)
 CC_SIZE = 32
+#: the core-shift columns among them (zeroing them switches the shifts off)
+CC_SHIFT = slice(20, 32)
 
 
 def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk",
@@ -425,6 +427,6 @@ def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk",
                     a = shifts[i]
                     if swap:          # kernel x is y: swap the axes of cubics and C
                         a = np.concatenate([a[3:6], a[0:3], a[6:8], a[[11, 10, 9, 8]]])
-                    out[p, 20:32] = a
+                    out[p, CC_SHIFT] = a
     out.setflags(write=False)
     return out

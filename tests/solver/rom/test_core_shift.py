@@ -18,6 +18,7 @@ import pytest
 
 from solver.materials import fig3a_validation
 from solver.rom.gps_cell import GPSCell
+from solver.rom.section import CC_SHIFT
 
 REF = json.loads((Path(__file__).resolve().parents[2] / "data" / "fem_reference.json")
                  .read_text())
@@ -93,7 +94,7 @@ def _rom_relaxed(sc, axis, zero_shifts=False):
     m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
     if zero_shifts:
         m.pt_cc = m.pt_cc.copy()
-        m.pt_cc[:, 20:32] = 0.0
+        m.pt_cc[:, CC_SHIFT] = 0.0
     for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
         assert m.step(float(p), 360.0, 3600.0).ok
     assert m.step(8.0, 360.0, 1e6).ok
