@@ -104,6 +104,42 @@ affine image 1.398, the non-affine lateral part -0.02). This model's unloading d
 matches (-0.35 to -0.39 deg against the FEM's -0.37 to -0.44; curling -0.85 against
 -0.87). The tilt comes from the columns' mean offsets alone (a gel / wall split that
 keeps each column's mean leaves it unchanged).
+
+Session 10, where the +0.077 deg comes from (``python -m experiments.end_zone_planes``,
+the reference meshes; ``experiments.end_zone_variants`` for the candidate changes):
+
+* The FEM's section planes against the rod (2 x 4 after Table 1): +0.024 deg at z = 2.5
+  mm, back to ~0 by z = 12.5 (this model's base rotation: +0.019, rigid), within -0.010 /
+  +0.003 up to z = 30, then +0.026 / +0.034 at z = 35 / 37.5 and +0.011 at the face. After
+  unloading the planes fall below the rod over the top 15 mm (-0.05 / -0.10 / -0.20 /
+  -0.39 deg at z = 25 / 30 / 35 / 40): the locked gel's sink reaches a layer and a half
+  down. The 2 x 2 block: +0.025 to +0.040 from z = 2.5 up, +0.002 at the face (this
+  model: +0.019 base, +0.060 top).
+* The face estimator is not the cause: the FEM's principal-axis plane and this model's
+  first-moment slope agree in the rod frame (in the scene frame a regression slope is
+  1.3 % lower after Table 1: the gel bulge's z-scatter over the lateral spread, 0.013).
+* The top's excess is the bars' per-column net compliance c_g - c_w growing with the core
+  (0.19 / 0.21 / 0.24 for 15 / 16 / 17 mm; the FEM's single columns 0.16 / 0.18 / 0.16):
+  two thirds of the 2 x 4 block's top tilt is N* times that growth, a third the columns'
+  N* difference. The growth is the gel's tangent falling with the core (8.95 / 8.67 /
+  8.39 MPa), amplified by c_g - c_w being a difference of near-equal compliances. Taking
+  the wall's step modulus in the relief length (relaxed 10 MPa when hot) makes l the
+  same for all three cores (8.45 / 8.49 / 8.46 mm) and c_w the FEM's (0.85), but leaves
+  that growth and worsens every block (2 x 4 +5.9 % after Table 1). Sharing the gel
+  relief compliance across the columns while the wall is soft puts the 2 x 4 / 2 x 8
+  blocks at +2.6 / +3.1 % after Table 1 but -2.9 / +0.9 % unloaded (now -0.1 / +2.1):
+  the bars' unloading drop is 17 % too large (-0.46 deg against the FEM's -0.39; the
+  single curling column's is right), and it compensates the excess at pH 8.
+* A scalar anti-plane shear lag on the true section (``experiments/end_zone_antiplane``:
+  E w_zz + div(G grad w) = 0 on the hexes, relief tractions at the top, no fitted
+  constant) has the FEM's trends with the core (rubbery c_g flat, glassy sink growing) at
+  half its magnitude, but tilts the 2 x 4 face +0.040 deg (~+0.08 at the FEM's magnitude,
+  more than the bars' +0.055): the FEM's smaller tilt needs the Poisson
+  coupling, which the linear 3D solve of ``experiments/end_zone_linear3d`` has (+0.010
+  against the FEM's +0.011-0.018 after Table 1, but -0.30 against -0.39 on unloading).
+* The curling column's face (1.952 deg) tilts far more than its gel-only (0.778) or its
+  wall-only top plane (1.102): it is the gel-over-wall step (2.7 mm) seen across the
+  frustum's 0.5 mm offset core, a mixing of large terms the region means do not carry.
 """
 from __future__ import annotations
 
@@ -246,14 +282,13 @@ class EndZones:
             self.Nstar = np.zeros_like(Nstar)
             self.Nbase = np.zeros_like(Nb)
         dN = Nstar - self.Nstar
-        for i, (Ng, EAg, EAw, Geff, _, z) in enumerate(top):
-            if not (EAg > 0 and EAw > 0):
+        for i, rel in enumerate(self._relief(top)):
+            if rel is None:
                 continue
-            ks = self.beta_top * Geff
-            ell = 1.0 / math.sqrt(ks * (1.0 / EAg + 1.0 / EAw))
-            f = ell * math.tanh(self.L / ell)
+            cg, f = rel
+            z = top[i][5]
             # gel (elastic, nonlinear): incremental with its tangent
-            self.dg[i] += dN[i] * f / EAg
+            self.dg[i] += dN[i] * cg
             # wall (viscoelastic): the end-zone "stress" -N* f / A_w through the Prony law
             sig = -Nstar[i] * f / self.cols[0]["per"][i]["Aw"]
             self.dw[i], self.hw[i] = self._prony_strain(sig, self.dw[i], self.hw[i],
@@ -267,6 +302,19 @@ class EndZones:
                                                         decay[z], gE[z], Einf,
                                                         extra=EAg / A)
         self.Nstar, self.Nbase = Nstar, Nb
+
+    def _relief(self, top):
+        """Per top column: (gel offset per unit N*, f = l tanh(L / l)) of the shear-lag
+        bars (module doc), None where a bar has no stiffness."""
+        out = []
+        for Ng, EAg, EAw, Geff, _, z in top:
+            if not (EAg > 0 and EAw > 0):
+                out.append(None)
+                continue
+            ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAg + 1.0 / EAw))
+            f = ell * math.tanh(self.L / ell)
+            out.append((f / EAg, f))
+        return out
 
     @staticmethod
     def _prony_strain(sig, x_old, h_old, decay, gE, Einf, extra=0.0):

@@ -1,0 +1,204 @@
+"""Where along the block the FEM leaves the ROM's rod, and what tilts its top face.
+
+Run:  python -m experiments.end_zone_planes [--cases B2x2 B2x4 C1x4d1] [--out FILE.json]
+
+Diagnostic of issue 4's remaining misses (the blocks' face angles after Table 1). For each
+case the FEM on its reference mesh (``rom_vs_fem.CASES``, the finest of its pair;
+``lock_and_unload``, 4 sub-ramps per step) and the ROM (compliant law, end zones, 24
+sub-steps as the accuracy tests), after Table 1 and after unloading:
+
+* section planes: the FEM's least-squares plane of every reference plane z (all nodes of
+  the section, reference-area weights, as its face) against the ROM rod's tangent at the
+  same reference z: where the FEM departs from plane-section kinematics (base, top);
+* top planes: the FEM's whole face, its gel-only and its wall-only top (deformed nodes);
+* the face plane's estimator: the FEM fits the principal-axis (total least-squares) plane,
+  the ROM's end zones a first-moment slope in the rod frame; in the face's own frame
+  both are the same, in the scene frame the regression slope is lower by the z-scatter
+  over the lateral spread (the gel's bulge), which says which estimator the ROM must mimic;
+* the face's tilt decomposed by region (gel / wall of each column) in the face's own
+  frame (positive: toward the bending side): each region's first moment, split into the part its mean offset carries at its
+  centroid ("means", what ``end_zones``' formula represents) and the rest ("pattern",
+  the offset's distribution inside the region);
+* the ROM's end zones' change of the angle (face minus rod) and their base rotation.
+
+~4 min for the default cases (the curling column's 1.5 mm mesh is most of it).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from experiments import rom_vs_fem as R
+from experiments.end_zone_regions import column_regions
+from solver import scenes
+from solver.fem.simulate import plane_weights, section_centroid
+
+STATES = {6: "table1", 7: "unload"}
+CASES = ("B2x2", "B2x4", "C1x4d1")
+N_SUB = 24            # the accuracy tests' reading (rom_vs_fem's tables use 48)
+
+
+def _plane(mesh, z0, reg=None):
+    """(nodes, weights, quads) of the hex faces on the reference plane z0 (region reg or
+    all)."""
+    X, H = mesh.nodes, mesh.hexes
+    out = []
+    for f in ((0, 1, 2, 3), (4, 5, 6, 7)):
+        sel = np.all(np.abs(X[H[:, f], 2] - z0) <= 1e-9, axis=1)
+        if reg is not None:
+            sel &= mesh.region == reg
+        out.append(H[sel][:, f])
+    q = np.concatenate(out)
+    _, first = np.unique(np.sort(q, axis=1), axis=0, return_index=True)
+    q = q[np.sort(first)]
+    return plane_weights(X, q) + (q,)
+
+
+def _angle(n):
+    return math.degrees(math.acos(min(1.0, abs(float(n[2])))))
+
+
+def fem_states(scene, mesh_spec):
+    """FEM run on the mesh entry; (mesh, {state: deformed nodes}, {state: face angle})."""
+    h, counts = R.mesh_spec(mesh_spec)
+    keep = {}
+
+    def grab(mesh, x):
+        keep.setdefault("mesh", mesh)
+        keep.setdefault("x", []).append(x.copy())
+        return {}
+    r = R.fem_run(scene, scenes.lock_and_unload(), h, 4, extra=grab, counts=counts)
+    if not r["converged"]:
+        raise RuntimeError(f"FEM did not converge: {r['message']}")
+    xs = {name: keep["x"][k] for k, name in STATES.items()}
+    return keep["mesh"], xs, {name: r["steps"][k]["angle_deg"] for k, name in STATES.items()}
+
+
+def face_analysis(scene, mesh, x):
+    """Top planes, estimator comparison and the region decomposition of one state."""
+    L, D, Lh = scene.length_mm, scene.D_mm, scene.Lh
+    face = _plane(mesh, L)
+    c, n = section_centroid(x, face)
+    out = dict(face_deg=_angle(n))
+    for reg, name in ((0, "gel_only_deg"), (1, "wall_only_deg")):
+        out[name] = _angle(section_centroid(x, _plane(mesh, L, reg))[1])
+    nodes, w, _ = face
+    # the bending plane's lateral axis: the face normal's in-plane direction
+    t = np.array([n[0], n[1], 0.0])
+    t = t / np.linalg.norm(t) if np.linalg.norm(t) > 1e-12 else np.array([1.0, 0.0, 0.0])
+    p = x[nodes] - c
+    u0, z0 = p @ t, p[:, 2]
+    Suu, Suz, Szz = (w * u0 * u0).sum(), (w * u0 * z0).sum(), (w * z0 * z0).sum()
+    out["regression_deg"] = math.degrees(math.atan(abs(Suz) / Suu))
+    out["z_scatter_over_lateral_spread"] = float(Szz / Suu)
+    # in the face's own frame: lateral u along t rotated with the face, offset v along n
+    e_u = t - (t @ n) * n
+    e_u /= np.linalg.norm(e_u)
+    rows = []
+    for (reg, i), (rn, ww) in column_regions(mesh, L, D, Lh).items():
+        pr = x[rn] - c
+        ur, vr = pr @ e_u, pr @ n
+        A = ww.sum()
+        mu_, mv = (ww * ur).sum() / A, (ww * vr).sum() / A
+        # a region high on the +u side turns the normal toward -u: minus the moment is
+        # its tilt toward the bending side
+        tot = -(ww * ur * vr).sum() / Suu
+        means = -A * mu_ * mv / Suu
+        rows.append(dict(region="gel" if reg == 0 else "wall", column=i, area=float(A),
+                         mean_u=float(mu_), mean_offset=float(mv),
+                         tilt_deg=math.degrees(tot), means_deg=math.degrees(means),
+                         pattern_deg=math.degrees(tot - means)))
+    out["regions"] = rows
+    out["means_total_deg"] = sum(r["means_deg"] for r in rows)
+    out["pattern_total_deg"] = sum(r["pattern_deg"] for r in rows)
+    return out
+
+
+def rom_states(scene):
+    """ROM (compliant law, end zones): per state the rod's angle at each reference z of
+    its nodes, its tip angle, the end-zone top slopes and base rotation (deg) and the
+    corrected face angle."""
+    from solver.rom import simulate_rom
+    out = {}
+
+    def on_step(k, m, ez):
+        if k not in STATES:
+            return
+        P, t = m._local_nodes()
+        tt = t[0, 0]
+        ang = np.degrees(np.arccos(np.clip(tt[:, 2] / np.linalg.norm(tt, axis=1), -1, 1)))
+        rb = ez.corrections()[4]
+        out[STATES[k]] = dict(z=np.linspace(0.0, scene.length_mm, len(ang)), angle=ang,
+                              rod_deg=float(m.bending_angle_deg()[0, 0]),
+                              base_rotation_deg=math.degrees(rb), face_deg=float(ez.tip()[2]))
+    r = simulate_rom(scene, scenes.lock_and_unload(), ramp=True, time_substeps=N_SUB,
+                     section_law="compliant", end_zones=True, on_step=on_step)
+    if not r.converged:
+        raise RuntimeError(f"ROM did not converge: {r.message}")
+    return out
+
+
+def analyse(case):
+    sc = R.make_scene(case)
+    mesh_spec = R.case_meshes(case, None)[-1]
+    t0 = time.perf_counter()
+    mesh, xs, fem_face = fem_states(sc, mesh_spec)
+    t_fem = time.perf_counter() - t0
+    rom = rom_states(sc)
+    Z = np.unique(np.round(mesh.nodes[:, 2], 9))
+    levels = [z for z in Z if np.count_nonzero(np.abs(mesh.nodes[:, 2] - z) < 1e-9) > 50]
+    res = dict(case=case, mesh=str(mesh_spec), fem_wall_time_s=t_fem, states={})
+    for st, x in xs.items():
+        ro = rom[st]
+        planes = []
+        for z in levels:
+            a = _angle(section_centroid(x, _plane(mesh, z))[1])
+            planes.append(dict(z_mm=float(z), fem_deg=a,
+                               rom_rod_deg=float(np.interp(z, ro["z"], ro["angle"]))))
+        fa = face_analysis(sc, mesh, x)
+        res["states"][st] = dict(section_planes=planes, face=fa, fem_face_deg=fem_face[st],
+                                 rom={k: v for k, v in ro.items() if k not in ("z", "angle")})
+    return res
+
+
+def report(res):
+    print(f"== {res['case']} (FEM {res['mesh']}, {res['fem_wall_time_s']:.0f} s)")
+    for st, s in res["states"].items():
+        ro, fa = s["rom"], s["face"]
+        print(f"  {st}: FEM face {s['fem_face_deg']:.4f} (gel-only {fa['gel_only_deg']:.4f}, "
+              f"wall-only {fa['wall_only_deg']:.4f}, scene-frame regression "
+              f"{fa['regression_deg']:.4f}, Szz/Suu {fa['z_scatter_over_lateral_spread']:.4f})"
+              f" | ROM rod {ro['rod_deg']:.4f} -> face {ro['face_deg']:.4f} (end zones "
+              f"{ro['face_deg'] - ro['rod_deg']:+.4f}, of which base {ro['base_rotation_deg']:+.4f})")
+        print("    section planes, FEM - ROM rod (deg): " + " ".join(
+            f"z{p['z_mm']:g}:{p['fem_deg'] - p['rom_rod_deg']:+.4f}" for p in s["section_planes"]))
+        print(f"    face tilt by region (face frame, deg): means {fa['means_total_deg']:+.4f}, "
+              f"pattern {fa['pattern_total_deg']:+.4f}; " + ", ".join(
+                  f"{r['region']}{r['column']} {r['means_deg']:+.3f}/{r['pattern_deg']:+.3f}"
+                  for r in fa["regions"]))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", nargs="*", default=list(CASES))
+    ap.add_argument("--out", default="experiments/results/end_zone_planes.json")
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    rows = []
+    for case in a.cases:
+        rows.append(analyse(case))
+        report(rows[-1])
+    Path(a.out).write_text(json.dumps(dict(
+        command="python -m experiments.end_zone_planes" + (
+            "" if a.cases == list(CASES) else " --cases " + " ".join(a.cases)),
+        rows=rows, wall_time_s=time.perf_counter() - t0), indent=1))
+    print(f"wrote {a.out} ({time.perf_counter() - t0:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
