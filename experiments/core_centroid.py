@@ -290,7 +290,8 @@ def bent_rom_offsets(name, time_split=4):
                            m.smp.E_inf_MPa, 0.0, m.gp, gi0[c], gw[c, 0], gw[c, 1], gw[c, 2],
                            gw[c, 3], m.PI, m.PIv, m.opts[OP_TABLE] != 0.0, gxH[c], m.smp.nu,
                            int(m.pt_cc[p, 12]), m.pt_cc[p, 13:20].copy())
-        out.append(dict(poisson=float(tau * sg * (m.pt_cc[p, k] + m.pt_cc[p, k + 1] * sg)),
+        d0 = m.pt_cc[p, 32 + (k - 8) // 2]       # neo-Hookean only (0 for SVK)
+        out.append(dict(poisson=float(tau * (d0 + sg * (m.pt_cc[p, k] + m.pt_cc[p, k + 1] * sg))),
                         hole_strain=float(sg), poisson_over_gel_force=float((r[3] - r[7]) / r[7])))
     return out
 

@@ -9,13 +9,16 @@ plane in deformed coordinates, the curved fibres' in-plane load included). Cases
 (validation gel Nv 0.10, "liu" SMP, 20 mm square cells, 10 mm layers):
 
 * ``E16.5`` the eccentric cylinder (16.5 mm core 0.25 mm off centre, the curling cell's
-  mean section) with the wall's Poisson ratio 0 / 0.2 / 0.35 and the neo-Hookean wall;
-* ``2x16`` the 2 x 16 block's row (16 / 17 mm cores), bending along x.
+  mean section) with the wall's Poisson ratio 0 / 0.2 / 0.35, SVK and neo-Hookean walls;
+* ``2x16`` the 2 x 16 block's row (16 / 17 mm cores), bending along x, both walls.
 
 Per case: the exact section's rotation (deg/layer), axial strain, core hole strain and
 shift; the same without the curved fibres' load (``GPSCell.body_load`` False, a
 diagnostic); the ROM's rotation with and without its core shifts (``core_shift``, the
-constants zeroed). ~3 min at the default mesh.
+constants zeroed). Then the bending stiffness EI of the relaxed centred column (16.5 mm
+core; ``bending_stiffness``) for both laws at nu 0 and 0.35: it separates an error of
+the section's stiffness from one of the eccentric core's driving moment. ~5 min at the
+default mesh.
 """
 from __future__ import annotations
 
@@ -43,9 +46,18 @@ CASES = {
     "E16.5 nu 0": dict(cells=ECC, axis=1, nu=0.0, law="svk"),
     "E16.5 nu 0.2": dict(cells=ECC, axis=1, nu=0.2, law="svk"),
     "E16.5": dict(cells=ECC, axis=1, nu=0.35, law="svk"),
+    "E16.5 neo-Hookean nu 0": dict(cells=ECC, axis=1, nu=0.0, law="neo_hookean"),
+    "E16.5 neo-Hookean nu 0.2": dict(cells=ECC, axis=1, nu=0.2, law="neo_hookean"),
     "E16.5 neo-Hookean": dict(cells=ECC, axis=1, nu=0.35, law="neo_hookean"),
     "2x16": dict(cells=ROW, axis=0, nu=0.35, law="svk"),
+    "2x16 neo-Hookean": dict(cells=ROW, axis=0, nu=0.35, law="neo_hookean"),
 }
+#: bending stiffness of the relaxed centred column (``bending_stiffness``)
+CENTRED = [(16.5, 0.0, 0.0)]
+EI_CASES = {f"C16.5 {law} nu {nu:g}": dict(cells=CENTRED, axis=1, nu=nu, law=law)
+            for law in ("svk", "neo_hookean") for nu in (0.0, 0.35)}
+EI_MOMENT_NMM = 10.0
+EI_TIP_FORCE_N = 0.05
 
 
 def _smp(nu, law):
@@ -90,6 +102,36 @@ def rom_relaxed(case, shifts=True):
     return float(abs(ang[j * e:(j + 1) * e].mean() - ang[(j - 1) * e:j * e].mean()))
 
 
+def bending_stiffness(case, mesh):
+    """EI (N mm^2) of the relaxed centred column: the exact section's curvature change
+    under a moment increment, and the ROM's mid-column curvature under a small lateral
+    tip force (moment F times the deformed arm); both about the relaxed pH 8 state."""
+    CASES.setdefault(case, EI_CASES[case])
+    c = CASES[case]
+    g = GPSCell(c["cells"], 20.0, "square", GEL, 2.0, _smp(c["nu"], c["law"]).E_inf_MPa,
+                c["nu"], axis=c["axis"], N=mesh[0], n_r=mesh[1], n_disc=mesh[2],
+                wall_law=c["law"])
+    g.path(8.0, 12)
+    k0 = g.z[g.ndof + 1]
+    g.M = EI_MOMENT_NMM
+    if not g.solve(8.0):
+        raise RuntimeError(f"{case}: the exact section did not converge under the moment")
+    ei_exact = EI_MOMENT_NMM / (g.z[g.ndof + 1] - k0)
+    sc = _scene(case)
+    m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
+    for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
+        assert m.step(float(p), 360.0, 3600.0).ok
+    assert m.step(8.0, 360.0, 1e6).ok
+    assert m.step(8.0, 360.0, 1e6, tip_force_N=np.array([0.0, EI_TIP_FORCE_N, 0.0])).ok
+    P = m.node_positions_mm()[0, 0]
+    d = np.diff(P, axis=0)
+    ang = np.arctan2(d[:, 1], d[:, 2])
+    e, j = 4, sc.Lv // 2
+    kappa = abs(ang[j * e:(j + 1) * e].mean() - ang[(j - 1) * e:j * e].mean()) / H_MM
+    ei_rom = EI_TIP_FORCE_N * (P[-1, 2] - P[j * e, 2]) / kappa
+    return dict(exact=float(ei_exact), rom=float(ei_rom))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mesh", nargs=3, type=int, default=[96, 6, 16],
@@ -112,9 +154,15 @@ def main(argv=None):
         print(f"{case:18s} {f:8.5f} {nl['rot_deg_per_layer']:8.5f} {ex['strain']:8.5f} "
               f"{sh:9.5f} {r:8.5f} {100 * (r / f - 1):+6.2f} {r0:8.5f} "
               f"{100 * (r0 / f - 1):+6.2f}", flush=True)
+    ei = {}
+    for case in EI_CASES:
+        ei[case] = bending_stiffness(case, a.mesh)
+        print(f"{case:24s} EI exact {ei[case]['exact']:9.0f} ROM {ei[case]['rom']:9.0f} "
+              f"N mm^2 ({100 * (ei[case]['rom'] / ei[case]['exact'] - 1):+.2f} %)", flush=True)
     out = dict(command="python -m experiments.exact_section" +
                ("" if a.mesh == [96, 6, 16] else " --mesh " + " ".join(map(str, a.mesh))),
-               mesh=a.mesh, rows=rows, wall_time_s=time.perf_counter() - t0)
+               mesh=a.mesh, rows=rows, bending_stiffness=ei,
+               wall_time_s=time.perf_counter() - t0)
     Path(a.out).write_text(json.dumps(out, indent=1))
     print(f"wrote {a.out} in {out['wall_time_s']:.0f} s")
 

@@ -83,6 +83,30 @@ residual only, like the lever arms (Newton iterations unchanged, measured). Meas
 eccentric column interior 0.400 -> 0.451 deg/layer (FEM 0.469), long curling column
 0.412 -> 0.466 (FEM 0.472 / 0.489 / 0.496 at 2.5 / 2 / 1.5 mm), 2 x 16 block 0.3476 ->
 0.3412 (FEM 0.3395 at 1.5 mm, ~0.341 extrapolated); centred holes in symmetric rows are unchanged.
+Neo-Hookean wall (its Poisson stress l ln j' / lam, ``_wall_law``). The empty hole's
+uniform pressure (``wall_modes._poisson_offsets``) is not the gel-filled hole's load: in
+the exact section (``gps_cell``) the ln j' centroid of the eccentric 16.5 mm core's wall
+sits off the core's centroid toward the thick wall already at vanishing swelling, and
+farther than the row solve's at pH 8. So its offset delta = tau (d0 + d1 sigma + d2
+sigma^2) comes from the exact section's pH path (``core_shift.poisson_fit``, pt_cc[p,
+32:34] and 8:12). And its bending stiffness (the condensed Pi_ll less the gel's own
+dW'_lam/dlam: negative for this wall) acts in the wall, whose ln j' has rho ~2.4 times
+the core's second moment about the core's centre, not at the gel points: the gradient
+adds (rho - 1) times it across the core's points (no axial force; rho - 1 a quadratic in
+sigma, pt_cc[p, 34:37]), in the residual and the bending tangent. Measured against the
+exact section (``python -m experiments.exact_section``): the relaxed eccentric interior
+at nu 0 / 0.2 / 0.35 +3.0 / -1.4 / -4.6 % before, +3.0 / +3.1 / +2.3 % after (the exact
+rotation grows with nu, the ROM's fell); the centred column's EI at nu 0.35 +2.3 ->
++1.2 %; the 2 x 16 row +0.2 -> -0.9 % (its unequal cores' offsets, not checked
+further). The ~+3 % left at every nu is law-independent (SVK at nu 0: +1.0 %, with EI
++1.5 %): the gel's own force acts a little toward the thick wall from the core's area
+centroid, and one lateral stretch for all lever arms overstates the wall's second
+moment against the core's. SVK keeps the row solve's offsets and rho = 1 (+1.0 / +0.2 /
+-0.2 % at nu 0 / 0.2 / 0.35): its two Poisson errors (a scratch decomposition of the
+exact section, issue 4's session-10 note: offset 0.19 against 0.23 mm, the Poisson
+bending stiffness a third of the exact one) cancel those law-independent ones, so the
+Poisson corrections alone make it worse; fixing all four together is the route for
+both laws.
 
 Core shift. The cores' axial forces do not act at the affine image of their reference
 positions (``core_shift``, constants from the exact nonlinear section ``gps_cell``):
@@ -102,7 +126,8 @@ cyclic layer on the same history (``experiments/cyclic_interior``, finest mesh):
 curling column -6.6 -> -1.6 % (0.75 mm, whose FEM still rises), eccentric column -5.6
 -> -0.8 %, 2 x 16 block -1.1 -> -0.2 %, the other sections within +-1.6 %; with the
 neo-Hookean SMP law 2 x 16 -1.5 -> -0.8 %, curling column -11.3 -> -6.6 % (its relaxed
-eccentric interior 4.6 % below the exact neo-Hookean section).
+eccentric interior 4.6 % below the exact neo-Hookean section; after session 10's
+neo-Hookean Poisson force, above, -1.9 % and -0.5 %).
 
 State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent, dgam, dkx, dky)
 (lam and ds/dlam: a linear predictor for the next solve; the fibre's stress and
@@ -146,8 +171,8 @@ def _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp):
 def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI, PIv,
                    use_table, xH, nu, law, nhc):
     """Lateral solve of one gel fibre: returns (ok, s, gamma, Pi_lam, condensed tangent,
-    ds/dlam, tangent at fixed s, W'_lam, dgamma/dlam at fixed s, dgamma/ds, Pi_ss). W'_lam
-    is the gel's own
+    ds/dlam, tangent at fixed s, W'_lam, dgamma/dlam at fixed s, dgamma/ds, Pi_ss,
+    dW'_lam/dlam along the lateral solution). W'_lam is the gel's own
     axial stress; the rest of Pi_lam, Pi_lam - W'_lam, is the wall's Poisson force (its
     in-plane field's energy change with lam, and the gel pressure's work on the wall's
     Poisson contraction).
@@ -169,7 +194,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     vmin = -gp[GP_LNLAM03] + A_MIN_EXCESS       # J > 1
     okt, tau, taup, taupp = wall_tau(lam, nu, law)
     if not okt:
-        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
+        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0
     itau = 1.0 / tau
     nh = law == LAW_NH
     gl = 0.0
@@ -202,7 +227,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
             bad = not (v > vmin)
         if bad:
             if it == 0:
-                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
+                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0
             s = 0.5 * (s + s_prev)     # back toward the last valid iterate
             continue
         P, Pv = _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp)
@@ -223,7 +248,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         R = Wa * As + Q * gs
         Pss = Waa * As * As + 2.0 * Wa + kE * gs * gs + Q * gss
         if not (Pss > 0.0):
-            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
+            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0
         ds = -R / Pss
         if ds > S_STEP:
             ds = S_STEP
@@ -235,7 +260,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         s_prev = s
         s += ds
     if not ok:
-        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0
+        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0
     ds_last = ds
     # resultant and condensed tangent at the converged s (values of the last evaluation)
     ts = tau + s
@@ -255,7 +280,8 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     Pll = (Waa * At * At * taup * taup + 2.0 * Wal * At * taup +
            Wa * (2.0 * taup * taup + At * taupp) + Wll + kE * gl * gl + Q * gll)
     return (True, s + ds_last, gam + gs * ds_last, Pl + Psl * ds_last,
-            Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last, gl, gs, Pss)
+            Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last, gl, gs, Pss,
+            Wll + Wal * At * (taup - Psl / Pss))
 
 
 @njit(cache=True, inline="always")
@@ -326,6 +352,9 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         grp_W = 0.0
         grp_sg = 0.0
         grp_Pcond = 0.0
+        grp_cP = 0.0
+        grp_xb = 0.0
+        grp_yb = 0.0
         lam_bar = 1.0
         grp_gl = 0.0
         grp_k11 = 0.0
@@ -382,14 +411,20 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     grp_end = p
                     grp_W = 0.0
                     lsum = 0.0
+                    grp_xb = 0.0
+                    grp_yb = 0.0
                     while (grp_end < pt_off[g + 1] and pt_wg[grp_end] != 0.0
                            and pt_cell[grp_end] == c):
                         xq = mux * pt_x[grp_end]
                         yq = muy * pt_y[grp_end]
                         lsum += pt_wg[grp_end] * (1.0 + eps - Ky * xq + Kx * yq)
+                        grp_xb += pt_wg[grp_end] * xq
+                        grp_yb += pt_wg[grp_end] * yq
                         grp_W += pt_wg[grp_end]
                         grp_end += 1
                     lam_bar = lsum / grp_W
+                    grp_xb /= grp_W
+                    grp_yb /= grp_W
                     k11 = pt_cc[p, 0]
                     gEs = Et[z] - E_inf
                     H = 0.0
@@ -405,7 +440,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     if not (abs(s0) < 2.0):
                         s0 = q_old[p, 1]
                     (ok, sl, gam, grp_sg, grp_Pcond, slope, _, Wl, grp_gl, grp_gs,
-                     grp_Pss) = gel_cell_point(
+                     grp_Pss, dWl) = gel_cell_point(
                         lam_bar, s0, k11, pt_cc[p, 1], pt_cc[p, 2], pt_cc[p, 3], Et[z], C0,
                         gp, i0, gw[c, 0], gw[c, 1], gw[c, 2], gw[c, 3], PI, PIv, use_table,
                         gxH[c], nu, law, pt_cc[p, 13:20])
@@ -420,15 +455,27 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                         grp_gl = 0.0
                         grp_gs = 0.0
                         grp_Pss = 1.0
+                        dWl = 0.0
                     grp_k11 = k11
                     # the wall's Poisson force acts at its in-plane stress centroid, off
                     # the core's centre in an eccentric or unequal row (module doc,
                     # "Poisson force"); residual only, like the lever arms
                     tb = free_tau(lam_bar, nu, law)
                     sgm = sl / tb
-                    FpW = grp_W * (grp_sg - Wl) * tb * sgm
-                    Mx += FpW * (pt_cc[p, 10] + pt_cc[p, 11] * sgm)
-                    My -= FpW * (pt_cc[p, 8] + pt_cc[p, 9] * sgm)
+                    if law == LAW_NH:
+                        # offsets from the exact gel-filled section, finite at sigma 0
+                        # (pt_cc[p, 32:34]); the Poisson part of the core's stiffness
+                        # acts where the Poisson stress is: in bending, about the
+                        # core's centre, at rho times the core's second moment
+                        FpW = grp_W * (grp_sg - Wl) * tb
+                        Mx += FpW * (pt_cc[p, 33] + sgm * (pt_cc[p, 10] + pt_cc[p, 11] * sgm))
+                        My -= FpW * (pt_cc[p, 32] + sgm * (pt_cc[p, 8] + pt_cc[p, 9] * sgm))
+                        grp_cP = (pt_cc[p, 34] + sgm * (pt_cc[p, 35] + sgm * pt_cc[p, 36])) * (
+                            grp_Pcond - dWl)
+                    else:
+                        FpW = grp_W * (grp_sg - Wl) * tb * sgm
+                        Mx += FpW * (pt_cc[p, 10] + pt_cc[p, 11] * sgm)
+                        My -= FpW * (pt_cc[p, 8] + pt_cc[p, 9] * sgm)
                     # the core's shift in its hole (module doc, "Core shift"): rollers
                     # part from its hole strain, curvature part from the curved fibres'
                     # in-plane load on it, through the wall's Prony law
@@ -491,6 +538,15 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                 q_new[p, 6] = dgam
                 s += wg * (grp_sg + grp_Pcond * dl + Cd * (grp_gl + slope * grp_gs))
                 k += wg * grp_Pcond
+                if grp_cP != 0.0:
+                    # the Poisson stiffness beyond the core's own second moment (module
+                    # doc, "Poisson force"): no axial force, bending terms about the core
+                    s += wg * grp_cP * dl
+                    xr = x - grp_xb
+                    yr = y - grp_yb
+                    kxx += wg * grp_cP * yr * yr
+                    kyy += wg * grp_cP * xr * xr
+                    kxy -= wg * grp_cP * xr * yr
                 sh_Fx += s * gdx
                 sh_Fy += s * gdy
                 sh_Wx += wg * gdx

@@ -27,13 +27,22 @@ mesh), where the 3D FEM's cyclic layer gives 0.4898 / 0.4942 at 1.5 / 1 mm
   barely changes it). The kernel takes it through the wall's Prony law, so a glassy
   wall locks it.
 
-The kernel applies both as the moment of the core's force relative to the wall's mean
+* Neo-Hookean wall's Poisson force (``poisson_fit``). Its axial stress l ln j' / lam acts
+  where the wall's in-plane area change ln j' is centred, which for a gel-filled hole is
+  not the empty hole's (``wall_modes._poisson_offsets``): fitted along the same path as
+  delta / tau = d0 + d1 sigma + d2 sigma^2 (d0 != 0: the filled hole's load is off-centre
+  from the start), and its second moment about the core over the core's own, rho
+  (``_cell_law``, "Poisson force"). The SVK wall keeps the row solve's offsets (see
+  there why).
+
+The kernel applies both shifts as the moment of the core's force relative to the wall's mean
 stress (the affine fit's residual has zero area-weighted mean, so the wall moves the
 other way by the core's area share): dM = sum_k (F_k - A_gk N_w / A_w) delta_k.
 """
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 
@@ -43,6 +52,49 @@ PH_PATH_END = 12.0
 PH_PATH_STEPS = 12
 
 
+def _measure(c, law, nu):
+    """``GPSCell.measure`` per core, its hole strain s against the wall law's own free
+    contraction tau (``_wall_law``; ``measure`` takes the SVK one), and for the
+    neo-Hookean wall the Poisson-force data of the core (module doc, "Poisson force"):
+    sigma = s / tau, the centroid of the wall's Poisson weight ln j' (the in-plane area
+    change beyond tau^2; its axial stress is l ln j' / lam) minus the core's area
+    centroid, over tau (x, y), and the weight's second moment about the core's centroid
+    over the core's own (mean of x and y), rho."""
+    m = c.measure()
+    if law == "svk":
+        return m
+    from ._wall_law import LAWS, free_tau
+    from .gps_cell import _tri_grads
+    lam = float(c.z[c.ndof])
+    tau = free_tau(lam, nu, LAWS[law])
+    U = c.U
+    x = c.X + U
+    for k, mk in enumerate(m):
+        sel = c.reg == 1 + k
+        ad = np.abs(_tri_grads(x, c.T[sel])[1]).sum()
+        mk["s"] = math.sqrt(ad / c.A[sel].sum()) - tau
+    F = np.eye(2) + np.einsum("mak,mai->mik", c.g, U[c.T])
+    lnj = np.log(F[:, 0, 0] * F[:, 1, 1] - F[:, 0, 1] * F[:, 1, 0]) - 2.0 * math.log(tau)
+    xc = x[c.T].mean(1)
+    A = c.A
+    wall = c.reg == 0
+    # each core's wall: the wall elements of its own cell square (cell i centred at i D)
+    col = np.clip(np.floor(c.X[c.T].mean(1)[:, 0] / c.D + 0.5).astype(int), 0,
+                  c.n_cells - 1)
+    for k, mk in enumerate(m):
+        core = c.reg == 1 + k
+        ww = wall & (col == k)
+        cc = (A[core, None] * xc[core]).sum(0) / A[core].sum()
+        w = A[ww] * lnj[ww]
+        pc = (w[:, None] * xc[ww]).sum(0) / w.sum()
+        Iw = (w[:, None] * (xc[ww] - cc) ** 2).sum(0) / w.sum()
+        Ic = (A[core, None] * (xc[core] - cc) ** 2).sum(0) / A[core].sum()
+        mk["sigma"] = mk["s"] / tau
+        mk["poisson"] = (pc - cc) / tau
+        mk["rho"] = float(np.mean(Iw / Ic))
+    return m
+
+
 def _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law="svk"):
     """The nonlinear section (``gps_cell``) swelling from the reference pH toward
     ``PH_PATH_END`` at zero axial force, no bending: the cell and its states."""
@@ -50,11 +102,13 @@ def _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law="svk"):
     c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8,
                 wall_law=law)
     try:
-        path = c.path(PH_PATH_END, PH_PATH_STEPS, lam=None, k=0.0)
+        path = c.path(PH_PATH_END, PH_PATH_STEPS, lam=None, k=0.0,
+                      measure=lambda: _measure(c, law, nu))
     except RuntimeError:
         c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8,
                     wall_law=law)
-        path = c.path(8.0, PH_PATH_STEPS // 2, lam=None, k=0.0)
+        path = c.path(8.0, PH_PATH_STEPS // 2, lam=None, k=0.0,
+                      measure=lambda: _measure(c, law, nu))
     return c, path
 
 
@@ -75,21 +129,44 @@ def rollers_shift_fit(path, n_cells):
     return coef, rng
 
 
+def poisson_fit(path, n_cells):
+    """(Lh, 9) per core of a neo-Hookean wall (``_measure``): its Poisson-force offset
+    over tau, delta / tau = d0 + d1 sigma + d2 sigma^2 along x (3) and y (3), and
+    rho - 1 = r0 + r1 sigma + r2 sigma^2 (3), least squares along ``_path``'s states."""
+    out = np.zeros((n_cells, 9))
+    for i in range(n_cells):
+        sg = np.array([st[3][i]["sigma"] for st in path])
+        d = np.array([st[3][i]["poisson"] for st in path])             # (steps, 2)
+        rho = np.array([st[3][i]["rho"] for st in path])
+        V = np.stack([np.ones_like(sg), sg, sg ** 2], 1)
+        for ax in range(2):
+            out[i, 3 * ax:3 * ax + 3] = np.linalg.lstsq(V, d[:, ax], rcond=None)[0]
+        out[i, 6:9] = np.linalg.lstsq(V, rho - 1.0, rcond=None)[0]
+    return out
+
+
+#: columns of ``solve_constants``
+N_CONST = 21
+
+
 def solve_constants(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law="svk"):
-    """(Lh, 12) per core: the rollers shift cubic along x and y (6, ``rollers_shift_fit``),
-    its fitted hole-strain range (2), and its load compliance (Cxx, Cxy, Cyx, Cyy) times
-    the wall modulus (``gps_cell.GPSCell.load_compliance`` at the path's last state:
-    mm per N/mm at 1 MPa)."""
+    """(Lh, N_CONST) per core: the rollers shift cubic along x and y (6,
+    ``rollers_shift_fit``), its fitted hole-strain range (2), and its load compliance
+    (Cxx, Cxy, Cyx, Cyy) times the wall modulus (``gps_cell.GPSCell.load_compliance`` at
+    the path's last state: mm per N/mm at 1 MPa); then, for the neo-Hookean wall, the
+    Poisson-force offsets and second-moment ratio of ``poisson_fit`` (9; 0 for SVK)."""
     c, path = _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law)
     coef, rng = rollers_shift_fit(path, len(cells))
-    out = np.zeros((len(cells), 12))
+    out = np.zeros((len(cells), N_CONST))
+    if law != "svk":
+        out[:, 12:21] = poisson_fit(path, len(cells))
     out[:, 0:6] = coef.reshape(len(cells), 6)
     out[:, 6:8] = rng
     Ct = c.load_compliance() * E_wall_MPa
     out[:, 8:12] = Ct.reshape(len(cells), 4)
     # mirror symmetry of the row: no shift across it and no coupling (the solve's
     # triangulation leans one way, which leaves ~1e-5 mm of noise there)
-    cols = {"x": [0, 1, 2, 9, 10], "y": [3, 4, 5, 9, 10]}
+    cols = {"x": [0, 1, 2, 9, 10, 12, 13, 14], "y": [3, 4, 5, 9, 10, 15, 16, 17]}
     if len(cells) == 1 and abs(cells[0][1]) < 1e-12:
         out[:, cols["x"]] = 0.0
     if all(abs(c_[2]) < 1e-12 for c_ in cells):

@@ -123,6 +123,7 @@ class GPSCell:
         self.T = np.concatenate(tri)
         self.reg = np.concatenate(reg)
         self.n_cells = len(cells)
+        self.D = float(D)           # cell pitch, mm (cell k centred at x = k D)
         self.g, self.A = _tri_grads(self.X, self.T)
         if np.any(self.A <= 0):
             raise RuntimeError("gps_cell: inverted reference triangle")
@@ -295,9 +296,11 @@ class GPSCell:
     def U(self):
         return self.z[:self.ndof].reshape(-1, 2)
 
-    def path(self, pH_end, n_steps=12, lam=None, k=None):
+    def path(self, pH_end, n_steps=12, lam=None, k=None, measure=None):
         """Reference pH -> pH_end (continuation, steps halved on failure), lam / k as
-        ``solve``; the state after every step (pH, lam, k, ``measure()``)."""
+        ``solve``; the state after every step (pH, lam, k, ``measure()``; or what the
+        callable ``measure`` returns)."""
+        measure = measure or self.measure
         out = []
         cur = self.ref_pH
         targets = list(np.linspace(cur, pH_end, n_steps + 1)[1:])
@@ -307,7 +310,7 @@ class GPSCell:
                 cur = p
                 targets.pop(0)
                 out.append((p, float(self.z[self.ndof]), float(self.z[self.ndof + 1]),
-                            self.measure()))
+                            measure()))
             else:
                 if abs(p - cur) < 1e-3:
                     raise RuntimeError(f"gps_cell: no convergence at pH {p:.4f}")

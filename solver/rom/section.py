@@ -345,7 +345,7 @@ def build_sections(scene, elements_per_unit: int = 2, rule: str = "compact",
 
 # ------------------------------------------------------- compliant-law constants
 #: columns of the compliant law's per-point cell constants (``cell_constants``)
-CC_SIZE = 32
+CC_SIZE = 37
 #: the core-shift columns among them (zeroing them switches the shifts off)
 CC_SHIFT = slice(20, 32)
 
@@ -361,7 +361,10 @@ def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk",
     core's shift constants (``core_shift.core_constants``: rollers-shift cubics along
     the kernel's x and y, its hole-strain range, load compliance times the wall
     modulus, kernel order; 0 when ``E_wall_MPa``, the relaxed wall modulus they are
-    solved with, is None).
+    solved with, is None); 32-36 the neo-Hookean wall's Poisson-force offset at zero
+    hole strain (x, y; 8-11 then hold its slopes, all from the exact gel-filled section,
+    ``core_shift.poisson_fit``) and its second-moment ratio minus 1 (quadratic in the
+    hole strain; ``_cell_law``, "Poisson force"), 0 for SVK or without ``E_wall_MPa``.
 
     The section's lateral stretch is the area-weighted least-squares slope of the
     deformed lateral position on the reference one, the measure of the FEM's section
@@ -398,7 +401,7 @@ def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk",
                                                         cell.offset_bottom_mm[1])
                 row.append((d, ox, oy))
             cc = wall_modes.row_constants_nonlinear(row, scene.D_mm, scene.outer, nu, law)
-            shifts = (np.zeros((scene.Lh, 12)) if E_wall_MPa is None else
+            shifts = (np.zeros((scene.Lh, core_shift.N_CONST)) if E_wall_MPa is None else
                       core_shift.core_constants(row, scene.D_mm, scene.outer, nu, scene.gel,
                                                 scene.ref_pH, E_wall_MPa, law))
             pts = range(int(sec.pt_off[g]), int(sec.pt_off[g + 1]))
@@ -424,9 +427,19 @@ def cell_constants(scene, sec: SectionData, nu: float, law: str = "svk",
                     dx1, dx2, dy1, dy2 = cc[i, 11:15]
                     out[p, 8:12] = (dy1, dy2, dx1, dx2) if swap else (dx1, dx2, dy1, dy2)
                     out[p, 13:20] = cc[i, 15:22]
-                    a = shifts[i]
+                    a = shifts[i, :12]
                     if swap:          # kernel x is y: swap the axes of cubics and C
                         a = np.concatenate([a[3:6], a[0:3], a[6:8], a[[11, 10, 9, 8]]])
                     out[p, CC_SHIFT] = a
+                    if law != "svk" and E_wall_MPa is not None:
+                        # neo-Hookean wall: the Poisson force's offsets and second
+                        # moment from the exact gel-filled section (``core_shift.
+                        # poisson_fit``) instead of the empty hole's row solve
+                        px, py, rq = shifts[i, 12:15], shifts[i, 15:18], shifts[i, 18:21]
+                        if swap:
+                            px, py = py, px
+                        out[p, 8:12] = (px[1], px[2], py[1], py[2])
+                        out[p, 32:34] = (px[0], py[0])
+                        out[p, 34:37] = rq
     out.setflags(write=False)
     return out

@@ -359,17 +359,11 @@ def test_interior_rotation_of_other_sections_matches_cyclic_fem(case):
     assert abs(rom - fem) < ANGLE_TOL * fem, (rom, fem)
 
 
-@pytest.mark.parametrize("law", [
-    "svk",
-    pytest.param("neo_hookean", marks=pytest.mark.xfail(strict=True, reason=(
-        "neo-Hookean SMP: ROM 0.7245 deg/layer, 6.6 % below the FEM's cyclic layer at 1 "
-        "mm (0.7753; 0.7676 at 1.5 mm, ~0.785 extrapolated); the relaxed eccentric "
-        "interior 4.6 % below the exact neo-Hookean section (solver/rom/gps_cell.py: "
-        "0.7361 deg/layer) where the svk one is within 0.5 %: the NH section law's own "
-        "miss (its wall's Poisson-force offset from the NH row, about half of svk's: "
-        "eccentric ring -0.49 against -1.06 mm per unit hole strain)")))])
+@pytest.mark.parametrize("law", ["svk", "neo_hookean"])
 def test_curling_interior_rotation_matches_long_column_fem(law):
-    """The same for a long curling column (asymmetric frustum cores, turning toward -y)."""
+    """The same for a long curling column (asymmetric frustum cores, turning toward -y).
+    The neo-Hookean law missed by 6.6 % until session 10 placed its wall's Poisson force
+    from the exact gel-filled section (``_cell_law``, "Neo-Hookean wall")."""
     fine, runs, est = _cyclic_ref(law, "C1x16")
     rom = _rom_interior(scenes.curling_block(16, 1.0, Lh=1, xi_t_mm=0.0, gel=GEL,
                                              smp=_smp(law)))
