@@ -92,8 +92,10 @@ sigma^2) comes from the exact section's pH path (``core_shift.poisson_fit``, pt_
 32:34] and 8:12). And its bending stiffness (the condensed Pi_ll less the gel's own
 dW'_lam/dlam: negative for this wall) acts in the wall, whose ln j' has rho ~2.4 times
 the core's second moment about the core's centre, not at the gel points: the gradient
-adds (rho - 1) times it across the core's points (no axial force; rho - 1 a quadratic in
-sigma, pt_cc[p, 34:37]), in the residual and the bending tangent. Measured against the
+adds (rho - 1) times its part of each point's deviation stress across the core's points
+(no axial force; rho - 1 a quadratic in sigma, pt_cc[p, 34:37]), with that deviation's
+Prony history, so a hold does not depend on the step size, in the residual and the
+bending tangent. Measured against the
 exact section (``python -m experiments.exact_section``): the relaxed eccentric interior
 at nu 0 / 0.2 / 0.35 +3.0 / -1.4 / -4.6 % before, +3.0 / +3.1 / +2.3 % after (the exact
 rotation grows with nu, the ROM's fell); the centred column's EI at nu 0.35 +2.3 ->
@@ -172,7 +174,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
                    use_table, xH, nu, law, nhc):
     """Lateral solve of one gel fibre: returns (ok, s, gamma, Pi_lam, condensed tangent,
     ds/dlam, tangent at fixed s, W'_lam, dgamma/dlam at fixed s, dgamma/ds, Pi_ss,
-    dW'_lam/dlam along the lateral solution). W'_lam is the gel's own
+    dW'_lam/dlam along the lateral solution, dW'_lam/ds). W'_lam is the gel's own
     axial stress; the rest of Pi_lam, Pi_lam - W'_lam, is the wall's Poisson force (its
     in-plane field's energy change with lam, and the gel pressure's work on the wall's
     Poisson contraction).
@@ -194,7 +196,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     vmin = -gp[GP_LNLAM03] + A_MIN_EXCESS       # J > 1
     okt, tau, taup, taupp = wall_tau(lam, nu, law)
     if not okt:
-        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0
+        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0
     itau = 1.0 / tau
     nh = law == LAW_NH
     gl = 0.0
@@ -227,7 +229,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
             bad = not (v > vmin)
         if bad:
             if it == 0:
-                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0
+                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0
             s = 0.5 * (s + s_prev)     # back toward the last valid iterate
             continue
         P, Pv = _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp)
@@ -248,7 +250,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         R = Wa * As + Q * gs
         Pss = Waa * As * As + 2.0 * Wa + kE * gs * gs + Q * gss
         if not (Pss > 0.0):
-            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0
+            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0
         ds = -R / Pss
         if ds > S_STEP:
             ds = S_STEP
@@ -260,7 +262,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         s_prev = s
         s += ds
     if not ok:
-        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0
+        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0
     ds_last = ds
     # resultant and condensed tangent at the converged s (values of the last evaluation)
     ts = tau + s
@@ -281,7 +283,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
            Wa * (2.0 * taup * taup + At * taupp) + Wll + kE * gl * gl + Q * gll)
     return (True, s + ds_last, gam + gs * ds_last, Pl + Psl * ds_last,
             Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last, gl, gs, Pss,
-            Wll + Wal * At * (taup - Psl / Pss))
+            Wll + Wal * At * (taup - Psl / Pss), Wal * At)
 
 
 @njit(cache=True, inline="always")
@@ -353,6 +355,8 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
         grp_sg = 0.0
         grp_Pcond = 0.0
         grp_cP = 0.0
+        grp_rho1 = 0.0
+        grp_WalAt = 0.0
         grp_xb = 0.0
         grp_yb = 0.0
         lam_bar = 1.0
@@ -440,7 +444,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     if not (abs(s0) < 2.0):
                         s0 = q_old[p, 1]
                     (ok, sl, gam, grp_sg, grp_Pcond, slope, _, Wl, grp_gl, grp_gs,
-                     grp_Pss, dWl) = gel_cell_point(
+                     grp_Pss, dWl, grp_WalAt) = gel_cell_point(
                         lam_bar, s0, k11, pt_cc[p, 1], pt_cc[p, 2], pt_cc[p, 3], Et[z], C0,
                         gp, i0, gw[c, 0], gw[c, 1], gw[c, 2], gw[c, 3], PI, PIv, use_table,
                         gxH[c], nu, law, pt_cc[p, 13:20])
@@ -456,6 +460,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                         grp_gs = 0.0
                         grp_Pss = 1.0
                         dWl = 0.0
+                        grp_WalAt = 0.0
                     grp_k11 = k11
                     # the wall's Poisson force acts at its in-plane stress centroid, off
                     # the core's centre in an eccentric or unequal row (module doc,
@@ -470,8 +475,8 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                         FpW = grp_W * (grp_sg - Wl) * tb
                         Mx += FpW * (pt_cc[p, 33] + sgm * (pt_cc[p, 10] + pt_cc[p, 11] * sgm))
                         My -= FpW * (pt_cc[p, 32] + sgm * (pt_cc[p, 8] + pt_cc[p, 9] * sgm))
-                        grp_cP = (pt_cc[p, 34] + sgm * (pt_cc[p, 35] + sgm * pt_cc[p, 36])) * (
-                            grp_Pcond - dWl)
+                        grp_rho1 = pt_cc[p, 34] + sgm * (pt_cc[p, 35] + sgm * pt_cc[p, 36])
+                        grp_cP = grp_rho1 * (grp_Pcond - dWl)
                     else:
                         FpW = grp_W * (grp_sg - Wl) * tb * sgm
                         Mx += FpW * (pt_cc[p, 10] + pt_cc[p, 11] * sgm)
@@ -540,8 +545,11 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                 k += wg * grp_Pcond
                 if grp_cP != 0.0:
                     # the Poisson stiffness beyond the core's own second moment (module
-                    # doc, "Poisson force"): no axial force, bending terms about the core
-                    s += wg * grp_cP * dl
+                    # doc, "Neo-Hookean wall"): no axial force, bending terms about the
+                    # core; (rho - 1) times the deviation's wall part, its Prony history
+                    # (Cd) included, so a hold relaxes it whatever the step size
+                    s += wg * (grp_cP * dl + grp_rho1 * Cd * (
+                        grp_gl + slope * grp_gs + grp_WalAt * grp_gs / grp_Pss))
                     xr = x - grp_xb
                     yr = y - grp_yb
                     kxx += wg * grp_cP * yr * yr
