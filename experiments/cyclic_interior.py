@@ -28,7 +28,7 @@ shifts (``solver.rom.core_shift``) and each fibre's lateral relaxation (``_cell_
 "Cores"): 2 x 16 0.34009 (-0.2 %), curling column 0.50100 (-1.6 %), E16.5 0.48373
 (-0.8 %), 2t05 / 3t05 +1.5 / +0.8 %, C1d1c14 / C1d05 / C1d15 +1.1 / +0.8 / +0.6 %
 (the last two against 1.5 mm); neo-Hookean 2 x 16 -1.0 %, curling -8.2 % (session 10,
-the neo-Hookean wall's Poisson force from the exact section, ``_cell_law``: -1.9 / -0.5 %
+the neo-Hookean wall's Poisson force from the exact section, ``_cell_law``: -1.6 / +0.6 %
 against 1 mm). The exact 2D
 section (``solver.rom.gps_cell``) settles the analysis below: E16.5 relaxed
 (``--hold``: 0.48981 / 0.49421 deg/layer at 1.5 / 1 mm, strain 0.12192 / 0.12253, core

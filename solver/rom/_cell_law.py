@@ -129,7 +129,7 @@ curling column -6.6 -> -1.6 % (0.75 mm, whose FEM still rises), eccentric column
 -> -0.8 %, 2 x 16 block -1.1 -> -0.2 %, the other sections within +-1.6 %; with the
 neo-Hookean SMP law 2 x 16 -1.5 -> -0.8 %, curling column -11.3 -> -6.6 % (its relaxed
 eccentric interior 4.6 % below the exact neo-Hookean section; after session 10's
-neo-Hookean Poisson force, above, -1.9 % and -0.5 %).
+neo-Hookean Poisson force, above, -1.6 % and +0.6 %).
 
 State per gel point p: q[p] = (gamma, s, lam, ds/dlam, stress, tangent, dgam, dkx, dky)
 (lam and ds/dlam: a linear predictor for the next solve; the fibre's stress and
