@@ -93,6 +93,8 @@ def face_analysis(scene, mesh, x):
     t = t / np.linalg.norm(t) if np.linalg.norm(t) > 1e-12 else np.array([1.0, 0.0, 0.0])
     p = x[nodes] - c
     u0, z0 = p @ t, p[:, 2]
+    # (Suu, the lateral spread, also normalises the face-frame moments below: the frames
+    # differ by the face's tilt, cos 1.4 deg)
     Suu, Suz, Szz = (w * u0 * u0).sum(), (w * u0 * z0).sum(), (w * z0 * z0).sum()
     out["regression_deg"] = math.degrees(math.atan(abs(Suz) / Suu))
     out["z_scatter_over_lateral_spread"] = float(Szz / Suu)
@@ -121,8 +123,8 @@ def face_analysis(scene, mesh, x):
 
 def rom_states(scene):
     """ROM (compliant law, end zones): per state the rod's angle at each reference z of
-    its nodes, its tip angle, the end-zone top slopes and base rotation (deg) and the
-    corrected face angle."""
+    its nodes, its tip angle, the end zones' base rotation (deg) and the corrected face
+    angle."""
     from solver.rom import simulate_rom
     out = {}
 
