@@ -156,3 +156,27 @@ def test_rom_relaxed_bending_row_matches_the_exact_section():
     gps = abs(math.degrees(k * H_MM))
     rot, _ = _rom_relaxed(scenes.bending_block(2, 16, 1.0, gel=GEL, smp="liu"), 0)
     assert rot == pytest.approx(gps, rel=0.03)
+
+
+def test_rom_neo_hookean_interior_follows_the_exact_sections_poisson_trend():
+    """Neo-Hookean wall, relaxed eccentric interior at the wall's Poisson ratio 0.2 and
+    0.35: the exact section turns more at the larger ratio (0.7133 -> 0.7345 deg/layer on
+    this mesh), and so must the ROM (measured 0.7365 -> 0.7527; before session 10 placed
+    the NH wall's Poisson force from the exact gel-filled section it fell, 0.7041 ->
+    0.7026, and missed by -4.3 % at 0.35); each within 4 % (measured +3.3 / +2.5 %: the
+    law-independent remainder, ``_cell_law``, "Neo-Hookean wall")."""
+    from solver.materials.smp_params import get_smp_preset
+    from solver.scenes.scene import Scene
+    exact, rom = [], []
+    for nu in (0.2, 0.35):
+        c = GPSCell(CELL, 20.0, "square", GEL, 2.0, 10.0, nu, N=64, n_r=4, n_disc=12,
+                    wall_law="neo_hookean")
+        exact.append(math.degrees(c.path(8.0, 12)[-1][2] * H_MM))
+        smp = get_smp_preset("liu").with_(nu=nu, strain_law="neo_hookean")
+        col = _eccentric_column()
+        sc = Scene("curling", col.cells, 1, 16, 20.0, H_MM, "square", GEL, smp, 2.0,
+                   plane="yz")
+        rom.append(_rom_relaxed(sc, 1)[0])
+    for r, g in zip(rom, exact):
+        assert r == pytest.approx(g, rel=0.04), (rom, exact)
+    assert rom[1] - rom[0] > 0.5 * (exact[1] - exact[0]) > 0.0, (rom, exact)
