@@ -37,28 +37,35 @@ N_SUB = 24
 STATES = {6: "table1", 7: "unload"}
 
 
-def tips(case, pairs):
-    """Per constant pair: the ROM's corrected tip after each protocol step (one
-    ``simulate_rom`` run driving one ``EndZones`` per pair)."""
-    sc = dataclasses.replace(R.make_scene(case), smp=R.SMP)
-    ezs, out = {}, {p: [] for p in pairs}
+def end_zone_tips(sc, factories):
+    """{key: [(tip position, tip tangent, angle) after each protocol step]}: one
+    ``simulate_rom`` run (24 sub-steps, ``lock_and_unload``) driving one end-zone object
+    ``factories[key](model)`` per key (they are post-processing: ``on_substep``)."""
+    ezs, out = {}, {key: [] for key in factories}
 
     def on_substep(m, dt):
         if not ezs:
             with warnings.catch_warnings():      # the NH law's "fitted for svk" warning
                 warnings.simplefilter("ignore", UserWarning)
-                ezs.update({p: EndZones(m, *p) for p in pairs})
+                ezs.update({key: f(m) for key, f in factories.items()})
         for ez in ezs.values():
             ez.update(dt, m.temperatures_K()[0])
 
     def on_step(k, m, _):
-        for p, ez in ezs.items():
-            out[p].append(np.asarray(ez.tip()[0]))
+        for key, ez in ezs.items():
+            out[key].append(ez.tip())
     r = simulate_rom(sc, scenes.lock_and_unload(), ramp=True, time_substeps=N_SUB,
-                     on_substep=on_substep, on_step=on_step)
+                     section_law="compliant", on_substep=on_substep, on_step=on_step)
     if not r.converged:
-        raise RuntimeError(f"{case}: ROM did not converge: {r.message}")
-    return sc, out
+        raise RuntimeError(f"ROM did not converge: {r.message}")
+    return out
+
+
+def tips(case, pairs):
+    """Per constant pair: the ROM's corrected tip after each protocol step."""
+    sc = dataclasses.replace(R.make_scene(case), smp=R.SMP)
+    out = end_zone_tips(sc, {p: (lambda m, p=p: EndZones(m, *p)) for p in pairs})
+    return sc, {p: [np.asarray(t[0]) for t in v] for p, v in out.items()}
 
 
 def main(argv=None):

@@ -36,27 +36,11 @@ import numpy as np
 from experiments import rom_vs_fem as R
 from experiments.end_zone_regions import column_regions
 from solver import scenes
-from solver.fem.simulate import plane_weights, section_centroid
+from solver.fem.simulate import section_centroid
 
 STATES = {6: "table1", 7: "unload"}
 CASES = ("B2x2", "B2x4", "C1x4d1")
 N_SUB = 24            # the accuracy tests' reading (rom_vs_fem's tables use 48)
-
-
-def _plane(mesh, z0, reg=None):
-    """(nodes, weights, quads) of the hex faces on the reference plane z0 (region reg or
-    all)."""
-    X, H = mesh.nodes, mesh.hexes
-    out = []
-    for f in ((0, 1, 2, 3), (4, 5, 6, 7)):
-        sel = np.all(np.abs(X[H[:, f], 2] - z0) <= 1e-9, axis=1)
-        if reg is not None:
-            sel &= mesh.region == reg
-        out.append(H[sel][:, f])
-    q = np.concatenate(out)
-    _, first = np.unique(np.sort(q, axis=1), axis=0, return_index=True)
-    q = q[np.sort(first)]
-    return plane_weights(X, q) + (q,)
 
 
 def _angle(n):
@@ -82,11 +66,11 @@ def fem_states(scene, mesh_spec):
 def face_analysis(scene, mesh, x):
     """Top planes, estimator comparison and the region decomposition of one state."""
     L, D, Lh = scene.length_mm, scene.D_mm, scene.Lh
-    face = _plane(mesh, L)
+    face = R._region_plane(mesh, L)
     c, n = section_centroid(x, face)
     out = dict(face_deg=_angle(n))
     for reg, name in ((0, "gel_only_deg"), (1, "wall_only_deg")):
-        out[name] = _angle(section_centroid(x, _plane(mesh, L, reg))[1])
+        out[name] = _angle(section_centroid(x, R._region_plane(mesh, L, reg))[1])
     nodes, w, _ = face
     # the bending plane's lateral axis: the face normal's in-plane direction
     t = np.array([n[0], n[1], 0.0])
@@ -125,24 +109,15 @@ def rom_states(scene):
     """ROM (compliant law, end zones): per state the rod's angle at each reference z of
     its nodes, its tip angle, the end zones' base rotation (deg) and the corrected face
     angle."""
-    from solver.rom import simulate_rom
-    out = {}
-
-    def on_step(k, m, ez):
-        if k not in STATES:
-            return
-        P, t = m._local_nodes()
-        tt = t[0, 0]
-        ang = np.degrees(np.arccos(np.clip(tt[:, 2] / np.linalg.norm(tt, axis=1), -1, 1)))
-        rb = ez.corrections()[4]
-        out[STATES[k]] = dict(z=np.linspace(0.0, scene.length_mm, len(ang)), angle=ang,
-                              rod_deg=float(m.bending_angle_deg()[0, 0]),
-                              base_rotation_deg=math.degrees(rb), face_deg=float(ez.tip()[2]))
-    r = simulate_rom(scene, scenes.lock_and_unload(), ramp=True, time_substeps=N_SUB,
-                     section_law="compliant", end_zones=True, on_step=on_step)
-    if not r.converged:
-        raise RuntimeError(f"ROM did not converge: {r.message}")
-    return out
+    def read(k, m, ez):
+        t = m._local_nodes()[1][0, 0]
+        ang = np.degrees(np.arccos(np.clip(t[:, 2] / np.linalg.norm(t, axis=1), -1, 1)))
+        return dict(z=np.linspace(0.0, scene.length_mm, len(ang)), angle=ang,
+                    rod_deg=float(m.bending_angle_deg()[0, 0]),
+                    base_rotation_deg=math.degrees(ez.corrections()[4]),
+                    face_deg=float(ez.tip()[2]))
+    st = R.rom_end_zone_states(scene, scenes.lock_and_unload(), read, tuple(STATES), N_SUB)
+    return {STATES[k]: v for k, v in st.items()}
 
 
 def analyse(case):
@@ -153,13 +128,14 @@ def analyse(case):
     t_fem = time.perf_counter() - t0
     rom = rom_states(sc)
     Z = np.unique(np.round(mesh.nodes[:, 2], 9))
-    levels = [z for z in Z if np.count_nonzero(np.abs(mesh.nodes[:, 2] - z) < 1e-9) > 50]
+    levels = {z: R._region_plane(mesh, z) for z in Z
+              if np.count_nonzero(np.abs(mesh.nodes[:, 2] - z) < 1e-9) > 50}
     res = dict(case=case, mesh=str(mesh_spec), fem_wall_time_s=t_fem, states={})
     for st, x in xs.items():
         ro = rom[st]
         planes = []
-        for z in levels:
-            a = _angle(section_centroid(x, _plane(mesh, z))[1])
+        for z, pl in levels.items():
+            a = _angle(section_centroid(x, pl)[1])
             planes.append(dict(z_mm=float(z), fem_deg=a,
                                rom_rod_deg=float(np.interp(z, ro["z"], ro["angle"]))))
         fa = face_analysis(sc, mesh, x)

@@ -4,9 +4,8 @@ results kept reproducible).
 Run:  python -m experiments.end_zone_variants [--cases B2x2 B2x4 ...] [--out FILE.json]
 
 One ROM run per reference case (``tests/data/fem_reference.json``, the accuracy tests'
-protocol: compliant law, ramps, 24 sub-steps) drives one ``EndZones`` per variant (they
-are post-processing, ``simulate_rom``'s ``on_substep``), so every variant sees the same
-rod. Per case and variant: the face angle and its error after Table 1 and after unloading,
+protocol: compliant law, ramps, 24 sub-steps) drives one ``EndZones`` per variant
+(``end_zone_fit.end_zone_tips``), so every variant sees the same rod. Per case and variant: the face angle and its error after Table 1 and after unloading,
 and the tip error (% of the FEM's tip displacement), as ``test_accuracy`` computes them.
 
 Variants (``solver.rom.end_zones`` has the model and its constants):
@@ -33,14 +32,11 @@ from pathlib import Path
 
 import numpy as np
 
-from solver import scenes
-from solver.materials import fig3a_validation
-from solver.rom import simulate_rom
+from experiments import rom_vs_fem as R
+from experiments.end_zone_fit import STATES, end_zone_tips
 from solver.rom.end_zones import EndZones
 
 REF_PATH = Path(__file__).resolve().parents[1] / "tests" / "data" / "fem_reference.json"
-N_SUB = 24
-STATES = {6: "table1", 7: "unload"}
 
 
 class StepModulus(EndZones):
@@ -75,41 +71,19 @@ VARIANTS = {
 }
 
 
-def make_scene(ref, spec):
-    gel = fig3a_validation(0.10)
-    if spec["kind"] == "bending":
-        return scenes.bending_block(spec["Lh"], spec["Lv"], spec["xi_t"], gel=gel,
-                                    smp=ref["smp"])
-    return scenes.curling_block(spec["Lv"], spec["xi_d"], Lh=spec["Lh"],
-                                xi_t_mm=spec["xi_t"], gel=gel, smp=ref["smp"])
-
-
 def score(ref, case, variants):
     """{variant: {state: (angle deg, angle error, tip error)}} of one reference case."""
     e = ref["cases"][case]
-    sc = make_scene(ref, e["spec"])
-    ezs, tips = {}, {v: {} for v in variants}
-
-    def on_substep(m, dt):
-        if not ezs:
-            ezs.update({v: VARIANTS[v](m) for v in variants})
-        for ez in ezs.values():
-            ez.update(dt, m.temperatures_K()[0])
-
-    def on_step(k, m, _):
-        if k in STATES:
-            for v, ez in ezs.items():
-                tips[v][STATES[k]] = ez.tip()
-    r = simulate_rom(sc, scenes.lock_and_unload(), ramp=True, time_substeps=N_SUB,
-                     section_law="compliant", on_substep=on_substep, on_step=on_step)
-    if not r.converged:
-        raise RuntimeError(f"{case}: ROM did not converge: {r.message}")
+    if ref["smp"] != R.SMP:
+        raise ValueError(f"reference SMP {ref['smp']!r} is not rom_vs_fem's {R.SMP!r}")
+    sc = R.make_scene(e["spec"])
+    tips = end_zone_tips(sc, {v: VARIANTS[v] for v in variants})
     X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
     out = {}
     for v in variants:
         out[v] = {}
-        for st in STATES.values():
-            pos, _, ang = tips[v][st]
+        for k, st in STATES.items():
+            pos, _, ang = tips[v][k]
             f = e[st]
             ea = ((ang - f["angle_deg"]) / abs(f["angle_deg"])
                   if abs(f["angle_deg"]) > 1e-3 else None)     # a straight column

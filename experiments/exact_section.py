@@ -64,11 +64,21 @@ def _smp(nu, law):
     return get_smp_preset("liu").with_(nu=nu, strain_law=law)
 
 
+def _spec(case):
+    return CASES[case] if case in CASES else EI_CASES[case]
+
+
+def _section(case, mesh):
+    """The case's exact section (``gps_cell``) on ``mesh`` (rays around each hole, wall
+    elements across, disc rings), at the reference state."""
+    c = _spec(case)
+    return GPSCell(c["cells"], 20.0, "square", GEL, 2.0, _smp(c["nu"], c["law"]).E_inf_MPa,
+                   c["nu"], axis=c["axis"], N=mesh[0], n_r=mesh[1], n_disc=mesh[2],
+                   wall_law=c["law"])
+
+
 def exact(case, mesh, body_load=True):
-    c = CASES[case]
-    g = GPSCell(c["cells"], 20.0, "square", GEL, 2.0, _smp(c["nu"], c["law"]).E_inf_MPa,
-                c["nu"], axis=c["axis"], N=mesh[0], n_r=mesh[1], n_disc=mesh[2],
-                wall_law=c["law"])
+    g = _section(case, mesh)
     g.body_load = body_load
     _, lam, k, m = g.path(8.0, 12)[-1]
     return dict(rot_deg_per_layer=abs(math.degrees(k * H_MM)), strain=lam - 1.0,
@@ -77,7 +87,7 @@ def exact(case, mesh, body_load=True):
 
 
 def _scene(case):
-    c = CASES[case]
+    c = _spec(case)
     smp = _smp(c["nu"], c["law"])
     if c["cells"] is ROW:
         return scenes.bending_block(2, 16, 1.0, gel=GEL, smp=smp)
@@ -86,8 +96,9 @@ def _scene(case):
     return Scene("curling", cells, 1, 16, 20.0, H_MM, "square", GEL, smp, 2.0, plane="yz")
 
 
-def rom_relaxed(case, shifts=True):
-    """The ROM's relaxed interior rotation (deg/layer) of the case's long column."""
+def _relaxed_rom(case, shifts=True):
+    """The ROM's long column of the case (4 el/unit) relaxed at pH 8, 360 K: 6 pH steps of
+    1 h from the reference pH, then a 1e6 s hold. (model, scene)."""
     sc = _scene(case)
     m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
     if not shifts:
@@ -96,39 +107,40 @@ def rom_relaxed(case, shifts=True):
     for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
         assert m.step(float(p), 360.0, 3600.0).ok
     assert m.step(8.0, 360.0, 1e6).ok
+    return m, sc
+
+
+def _middle_turn(m, sc, axis):
+    """|rotation| (rad) of the column's middle unit toward lateral ``axis``: its elements'
+    mean chord angle minus the unit's below."""
     e, j = 4, sc.Lv // 2
     d = np.diff(m.node_positions_mm()[0, 0], axis=0)
-    ang = np.degrees(np.arctan2(d[:, CASES[case]["axis"]], d[:, 2]))
+    ang = np.arctan2(d[:, axis], d[:, 2])
     return float(abs(ang[j * e:(j + 1) * e].mean() - ang[(j - 1) * e:j * e].mean()))
+
+
+def rom_relaxed(case, shifts=True):
+    """The ROM's relaxed interior rotation (deg/layer) of the case's long column."""
+    m, sc = _relaxed_rom(case, shifts)
+    return math.degrees(_middle_turn(m, sc, _spec(case)["axis"]))
 
 
 def bending_stiffness(case, mesh):
     """EI (N mm^2) of the relaxed centred column: the exact section's curvature change
     under a moment increment, and the ROM's mid-column curvature under a small lateral
     tip force (moment F times the deformed arm); both about the relaxed pH 8 state."""
-    CASES.setdefault(case, EI_CASES[case])
-    c = CASES[case]
-    g = GPSCell(c["cells"], 20.0, "square", GEL, 2.0, _smp(c["nu"], c["law"]).E_inf_MPa,
-                c["nu"], axis=c["axis"], N=mesh[0], n_r=mesh[1], n_disc=mesh[2],
-                wall_law=c["law"])
+    g = _section(case, mesh)
     g.path(8.0, 12)
     k0 = g.z[g.ndof + 1]
     g.M = EI_MOMENT_NMM
     if not g.solve(8.0):
         raise RuntimeError(f"{case}: the exact section did not converge under the moment")
     ei_exact = EI_MOMENT_NMM / (g.z[g.ndof + 1] - k0)
-    sc = _scene(case)
-    m = RomModel(sc, equilibrium=True, section_law="compliant", elements_per_unit=4)
-    for p in np.linspace(sc.ref_pH, 8.0, 7)[1:]:
-        assert m.step(float(p), 360.0, 3600.0).ok
-    assert m.step(8.0, 360.0, 1e6).ok
+    m, sc = _relaxed_rom(case)
     assert m.step(8.0, 360.0, 1e6, tip_force_N=np.array([0.0, EI_TIP_FORCE_N, 0.0])).ok
+    kappa = _middle_turn(m, sc, 1) / H_MM
     P = m.node_positions_mm()[0, 0]
-    d = np.diff(P, axis=0)
-    ang = np.arctan2(d[:, 1], d[:, 2])
-    e, j = 4, sc.Lv // 2
-    kappa = abs(ang[j * e:(j + 1) * e].mean() - ang[(j - 1) * e:j * e].mean()) / H_MM
-    ei_rom = EI_TIP_FORCE_N * (P[-1, 2] - P[j * e, 2]) / kappa
+    ei_rom = EI_TIP_FORCE_N * (P[-1, 2] - P[(sc.Lv // 2) * 4, 2]) / kappa
     return dict(exact=float(ei_exact), rom=float(ei_rom))
 
 

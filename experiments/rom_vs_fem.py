@@ -167,10 +167,12 @@ def split_protocol(protocol: Protocol, m: int, ref_pH: float) -> Protocol:
 
 
 # ------------------------------------------------------------------------- FEM
-def _region_plane(mesh, z0, reg):
+def _region_plane(mesh, z0, reg=None):
+    """(nodes, weights, quads) of the hex faces on the reference plane z0, of region reg
+    (0 gel, 1 wall) or, None, of all."""
     from solver.fem.simulate import plane_weights
     X = mesh.nodes
-    H = mesh.hexes[mesh.region == reg]
+    H = mesh.hexes if reg is None else mesh.hexes[mesh.region == reg]
     out = []
     for face in ((0, 1, 2, 3), (4, 5, 6, 7)):
         q = H[:, face]
