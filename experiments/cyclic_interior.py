@@ -213,6 +213,7 @@ def core_shifts_fem(sol, sc):
     the curvature part)."""
     from solver.materials.smp_params import get_smp_preset
     from solver.rom import core_shift
+    from solver.rom._wall_law import LAWS, free_tau
     from solver.rom.gps_cell import affine_shifts
     smp = get_smp_preset(sc.smp) if isinstance(sc.smp, str) else sc.smp
     H = sol.hexes
@@ -233,7 +234,7 @@ def core_shifts_fem(sol, sc):
     chord = np.linalg.norm(sol.Q @ sol.nodes[sol.bottom].mean(0) + sol.t -
                            sol.nodes[sol.bottom].mean(0))
     lam = chord / sc.h_mm
-    tau = math.sqrt(1.0 - smp.nu * (lam * lam - 1.0))
+    tau = free_tau(lam, smp.nu, LAWS[smp.strain_law])
     cell_of_col = {sc.cells[i].column: sc.cells[i] for i in range(len(sc.cells))
                    if sc.cells[i].layer == 1}
     row = []

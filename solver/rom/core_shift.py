@@ -52,27 +52,19 @@ PH_PATH_END = 12.0
 PH_PATH_STEPS = 12
 
 
-def _measure(c, law, nu):
-    """``GPSCell.measure`` per core, its hole strain s against the wall law's own free
-    contraction tau (``_wall_law``; ``measure`` takes the SVK one), and for the
-    neo-Hookean wall the Poisson-force data of the core (module doc, "Poisson force"):
-    sigma = s / tau, the centroid of the wall's Poisson weight ln j' (the in-plane area
-    change beyond tau^2; its axial stress is l ln j' / lam) minus the core's area
-    centroid, over tau (x, y), and the weight's second moment about the core's centroid
-    over the core's own (mean of x and y), rho."""
+def _measure(c):
+    """``GPSCell.measure`` per core and, for the neo-Hookean wall, the Poisson-force data
+    of the core (module doc, "Poisson force"): sigma = s / tau, the centroid of the
+    wall's Poisson weight ln j' (the in-plane area change beyond tau^2; its axial stress
+    is l ln j' / lam) minus the core's area centroid, over tau (x, y), and the weight's
+    second moment about the core's centroid over the core's own (mean of x and y), rho."""
     m = c.measure()
-    if law == "svk":
+    if c.wall_law == "svk":
         return m
     from ._wall_law import LAWS, free_tau
-    from .gps_cell import _tri_grads
-    lam = float(c.z[c.ndof])
-    tau = free_tau(lam, nu, LAWS[law])
+    tau = free_tau(float(c.z[c.ndof]), c.nu, LAWS[c.wall_law])
     U = c.U
     x = c.X + U
-    for k, mk in enumerate(m):
-        sel = c.reg == 1 + k
-        ad = np.abs(_tri_grads(x, c.T[sel])[1]).sum()
-        mk["s"] = math.sqrt(ad / c.A[sel].sum()) - tau
     F = np.eye(2) + np.einsum("mak,mai->mik", c.g, U[c.T])
     lnj = np.log(F[:, 0, 0] * F[:, 1, 1] - F[:, 0, 1] * F[:, 1, 0]) - 2.0 * math.log(tau)
     xc = x[c.T].mean(1)
@@ -103,12 +95,12 @@ def _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law="svk"):
                 wall_law=law)
     try:
         path = c.path(PH_PATH_END, PH_PATH_STEPS, lam=None, k=0.0,
-                      measure=lambda: _measure(c, law, nu))
+                      measure=lambda: _measure(c))
     except RuntimeError:
         c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8,
                     wall_law=law)
         path = c.path(8.0, PH_PATH_STEPS // 2, lam=None, k=0.0,
-                      measure=lambda: _measure(c, law, nu))
+                      measure=lambda: _measure(c))
     return c, path
 
 

@@ -349,12 +349,14 @@ class GPSCell:
                              [self.reg == 1 + k for k in range(self.n_cells)])
 
     def measure(self):
-        """Per core: hole strain s (core area A_h (tau + s)^2, tau the wall's free Poisson
-        contraction at lam) and its centroid shift beyond the section's affine image
-        (full area-weighted least-squares fit of the in-plane displacement), mm."""
+        """Per core: hole strain s (core area A_h (tau + s)^2, tau the wall law's free
+        Poisson contraction at lam, ``_wall_law.free_tau``) and its centroid shift beyond
+        the section's affine image (full area-weighted least-squares fit of the in-plane
+        displacement), mm."""
+        from ._wall_law import LAWS, free_tau
         x = self.X + self.U
         lam = float(self.z[self.ndof])
-        tau = math.sqrt(1.0 - self.nu * (lam * lam - 1.0))
+        tau = free_tau(lam, self.nu, LAWS[self.wall_law])
         shifts = self._shifts(self.U)
         out = []
         for k in range(self.n_cells):
