@@ -90,11 +90,11 @@ def _solve6(Kd, Ku, Kl, res, dx, n, S, piv, Cp, dp):
     return _linalg.block_tridiag_solve(Kd, Ku, Kl, res, dx, n, 6, S, piv, Cp, dp)
 
 
-def profile(scene, epu, tau=600.0, n=300):
+def profile(scene, epu, tau=600.0, n=300, section_law="confined"):
     """Time of the kernel pieces of one assembly at a representative state."""
     from solver.materials._smp_kernels import log10_shift
-    from solver.rom import _planar, _rod3d, _section
-    m = RomModel(scene, elements_per_unit=epu, tau_gel_s=tau)
+    from solver.rom import _cell_law, _planar, _rod3d, _section
+    m = RomModel(scene, elements_per_unit=epu, tau_gel_s=tau, section_law=section_law)
     for pH in (3.0, 5.0, 7.0):
         m.step(pH, 360.0, 600.0)
     s, nb, nz, nc = m.sec, m.nb, m.n_zones, m.n_cells
@@ -131,11 +131,20 @@ def profile(scene, epu, tau=600.0, n=300):
         X, q = m._X[0, 0].copy(), m._q[0, 0].copy()
         Psi, Lm = np.zeros((ng, 3)), np.zeros((ng, 3, 3))
         out["kinematics"] = t(lambda: _rod3d.kinematics(X, q, 0, ng, s.Le, Psi, Lm, st))
-    out["sections"] = t(lambda: _section.sections(
-        0, ng, st, s.pt_off, x, y, s.pt_ws, s.pt_wg, s.pt_cell, s.cell_zone, m.sp[0], decay, gE,
-        Et, e0, h0, e0.copy(), h0.copy(), m.gp, m.P, m.Pu, gi0, gw, gxH, True, s.sh_off,
-        s.sh_cell, s.sh_As, s.sh_Ag, s.sh_Jw, s.sh_Jg, 0.37, 0.01, g0, g0.copy(), hs0,
-        hs0.copy(), sres, C))
+    if section_law == "compliant":
+        cq0, cqh0 = m._cq[0].copy(), m._cqh[0].copy()
+        cqt, cqht = cq0.copy(), cqh0.copy()
+        out["sections"] = t(lambda: _cell_law.sections_cl(
+            0, ng, st, s.pt_off, x, y, s.pt_ws, s.pt_wg, s.pt_cell, s.cell_zone, m.sp[0],
+            m.smp.nu, decay, gE, Et, e0, h0, e0.copy(), h0.copy(), cq0, cqh0, cqt, cqht,
+            m.pt_cc, m.gp, m.PI, m.PIv, gi0, gw, gxH, True, s.sh_off, s.sh_cell, s.sh_As,
+            s.sh_Ag, s.sh_Jw, s.sh_Jg, 0.37, 0.01, g0, g0.copy(), hs0, hs0.copy(), sres, C))
+    else:
+        out["sections"] = t(lambda: _section.sections(
+            0, ng, st, s.pt_off, x, y, s.pt_ws, s.pt_wg, s.pt_cell, s.cell_zone, m.sp[0],
+            decay, gE, Et, e0, h0, e0.copy(), h0.copy(), m.gp, m.P, m.Pu, gi0, gw, gxH, True,
+            s.sh_off, s.sh_cell, s.sh_As, s.sh_Ag, s.sh_Jw, s.sh_Jg, 0.37, 0.01, g0,
+            g0.copy(), hs0, hs0.copy(), sres, C))
     res, Kd = np.zeros((n, nd)), np.zeros((n, nd, nd))
     Ku, Kl = Kd.copy(), Kd.copy()
     if planar:
@@ -192,7 +201,7 @@ def main(argv=None):
         result["profile"] = {}
         for name, (make, _) in SCENES.items():
             for epu in (2, 1):
-                p = profile(make(), epu)
+                p = profile(make(), epu, section_law=a.section_law)
                 result["profile"][f"{name} epu={epu}"] = p
                 print(f"profile {name} epu={epu} (one assembly, us): " +
                       ", ".join(f"{k} {v:.1f}" if isinstance(v, float) else f"{k} {v}"

@@ -19,7 +19,7 @@ sub-steps as the accuracy tests), after Table 1 and after unloading:
   frame (positive: toward the bending side): each region's first moment, split into the part its mean offset carries at its
   centroid ("means", what ``end_zones``' formula represents) and the rest ("pattern",
   the offset's distribution inside the region);
-* the ROM's end zones' change of the angle (face minus rod) and their base rotation.
+* the ROM's end zones' change of the angle (face minus rod).
 
 ~4 min for the default cases (the curling column's 1.5 mm mesh is most of it).
 """
@@ -107,14 +107,12 @@ def face_analysis(scene, mesh, x):
 
 def rom_states(scene):
     """ROM (compliant law, end zones): per state the rod's angle at each reference z of
-    its nodes, its tip angle, the end zones' base rotation (deg) and the corrected face
-    angle."""
+    its nodes, its tip angle and the corrected face angle."""
     def read(k, m, ez):
         t = m._local_nodes()[1][0, 0]
         ang = np.degrees(np.arccos(np.clip(t[:, 2] / np.linalg.norm(t, axis=1), -1, 1)))
         return dict(z=np.linspace(0.0, scene.length_mm, len(ang)), angle=ang,
                     rod_deg=float(m.bending_angle_deg()[0, 0]),
-                    base_rotation_deg=math.degrees(ez.corrections()[4]),
                     face_deg=float(ez.tip()[2]))
     st = R.rom_end_zone_states(scene, scenes.lock_and_unload(), read, tuple(STATES), N_SUB)
     return {STATES[k]: v for k, v in st.items()}
@@ -152,7 +150,7 @@ def report(res):
               f"wall-only {fa['wall_only_deg']:.4f}, scene-frame regression "
               f"{fa['regression_deg']:.4f}, Szz/Suu {fa['z_scatter_over_lateral_spread']:.4f})"
               f" | ROM rod {ro['rod_deg']:.4f} -> face {ro['face_deg']:.4f} (end zones "
-              f"{ro['face_deg'] - ro['rod_deg']:+.4f}, of which base {ro['base_rotation_deg']:+.4f})")
+              f"{ro['face_deg'] - ro['rod_deg']:+.4f})")
         print("    section planes, FEM - ROM rod (deg): " + " ".join(
             f"z{p['z_mm']:g}:{p['fem_deg'] - p['rom_rod_deg']:+.4f}" for p in s["section_planes"]))
         print(f"    face tilt by region (face frame, deg): means {fa['means_total_deg']:+.4f}, "

@@ -12,7 +12,7 @@ centroid and least-squares plane of the whole top face (gel and wall):
   and its top sinks: most of the FEM's "unloading" is this.
 * clamped base: the clamp holds the gel laterally at z = 0, so near the base the core
   pushes axially like the laterally confined law: a small extra elongation per column
-  (and a base rotation when the columns differ).
+  (where the columns differ, a local warp that does not rotate the rod: "Base" below).
 
 Model (one per column i of the top / base element, linear shear lag with the cell law's
 own tangents, updated after every committed step; the wall parts go through the SMP's
@@ -30,7 +30,7 @@ Prony law, so a glassy wall locks what it holds and a rubbery one relaxes):
         (the ``confined`` law at the same fibre stretch), A the cell area.
 The top face offsets (gel region delta_g, wall region delta_w of every column) shift the
 tip centroid and tilt the face normal by their least-squares slope (second moment of
-the whole section); the base offsets translate and rotate the rod rigidly. The wall's
+the whole section); the base offsets' area-weighted mean translates the rod. The wall's
 offset tilts the face about the hole centre, not about the wall's own centroid: the gel
 sheds its force into the wall through the interface all around its perimeter, so a
 wall sector's pull-down goes inversely with its thickness and the sectors' area-weighted
@@ -49,6 +49,17 @@ errors after Table 1 / after unloading, without -> with it: B2x2 +7.7 / -12.6 ->
 +5.8 %, B2x4 +3.7 / -8.6 -> +3.1 / -2.3 %, B2x8 +2.9 / -2.4 -> +2.5 / +0.3 %, xi_t 0.5
 +6.3 / -9.3 -> +5.6 / -2.7 %, curling column +5.6 / -23.8 -> +4.1 / -7.6 %. Single
 columns (no tilt) and the fitted constants are unchanged.
+
+Base (session 11): the columns' different base offsets do not rotate the rod. The FEM's
+section planes (``python -m experiments.end_zone_planes``, reference meshes, after Table
+1) leave the rod by +0.024 / +0.023 / +0.011 deg at z = 2.5 mm on the 2 x 4 / 2 x 8 /
+xi_t 0.5 blocks and are back on it by z = 10 mm (within 0.001-0.004 deg): the clamp's
+differential push is a local warp that the frame takes back within a layer. The rigid
+rotation this model applied until then (+0.019 / +0.019 / +0.009 deg) carried to the
+face; without it the angle errors after Table 1 / after unloading (24 sub-steps) went
+B2x2 +11.1 / +15.7 -> +8.3 / +9.3 %, B2x4 +4.7 / -0.1 -> +3.3 / -1.9 %, B2x8 +4.2 / +2.1
+-> +3.5 / +1.3 %, xi_t 0.5 +7.2 / -0.6 -> +5.8 / -2.5 % (``python -m
+experiments.end_zone_variants``; single columns and the curling column are unchanged).
 
 BETA_TOP and BETA_BASE are the two constants of this model, fitted to the FEM's single
 columns (bending_block(1, Lv) with Lv = 2, 4, 8: 16 mm cores in 20 mm frames, validation
@@ -109,7 +120,7 @@ Session 10, where the +0.077 deg comes from (``python -m experiments.end_zone_pl
 the reference meshes; ``experiments.end_zone_variants`` for the candidate changes):
 
 * The FEM's section planes against the rod (2 x 4 after Table 1): +0.024 deg at z = 2.5
-  mm, back to ~0 by z = 12.5 (this model's base rotation: +0.019, rigid), within -0.010 /
+  mm, back to ~0 by z = 12.5 (this model's base rotation then: +0.019, rigid), within -0.010 /
   +0.003 up to z = 30, then +0.026 / +0.034 at z = 35 / 37.5 and +0.011 at the face. After
   unloading the planes fall below the rod over the top 15 mm (-0.05 / -0.10 / -0.20 /
   -0.39 deg at z = 25 / 30 / 35 / 40): the locked gel's sink reaches a layer and a half
@@ -325,8 +336,8 @@ class EndZones:
 
     # ----------------------------------------------------------------- output
     def corrections(self):
-        """(tip offset along the tangent, face slopes (u, v), base translation, base
-        rotation (about the section axes u, v)) in the rod frame."""
+        """(tip offset along the tangent, face slopes (u, v), base translation) in the
+        rod frame."""
         per = self.cols[0]["per"]
         dwm = sum(c["Ag"] * self.dg[i] + c["Aw"] * self.dw[i] for i, c in enumerate(per)) / self.A
         # the wall's offset acts about the hole centre, not its own centroid (module doc)
@@ -338,12 +349,12 @@ class EndZones:
         # is the reference one over the top section's lateral stretch (module doc)
         mux, muy = self._lateral_stretch()
         su, sv = su / mux, sv / muy
+        # the base: the columns' mean extra elongation translates the rod; their
+        # difference is a local warp, not a rotation (module doc, "Base")
         pb = self.cols[1]["per"]
         wts = np.array([c["Ag"] + c["Aw"] for c in pb])
         ub = float((wts * self.ub).sum() / wts.sum())
-        xs = np.array([c["cx"] for c in pb])
-        rb = float((wts * xs * self.ub).sum() / (wts * xs * xs).sum()) if len(pb) > 1 else 0.0
-        return dwm, su, sv, ub, rb
+        return dwm, su, sv, ub
 
     def _lateral_stretch(self):
         """(mu_x, mu_y): the top element's mean lateral stretch along the section's x and
@@ -356,28 +367,18 @@ class EndZones:
         mu = lateral_stretch(p0, p1, s.pt_wg, m.pt_cc, m._cq[0], eps, self._smp.nu)
         return mu[::-1] if self.planar and s.plane == "yz" else mu   # kernel's x is y
 
-    def _base_motion(self):
-        _, _, _, ub, rb = self.corrections()
-        rot = np.zeros(3)
-        if self.planar:
-            if self.m.iu == 0:
-                rot[1] = -rb
-        else:
-            rot[1] = -rb
-        return ub, rot
-
     def centerline(self, cl):
-        """Scene-frame points (k, 3) of rod 0 moved by the base translation / rotation."""
-        ub, rot = self._base_motion()
+        """Scene-frame points (k, 3) of rod 0 moved by the base translation."""
+        ub = self.corrections()[3]
         Rr, o, a = self.m.sec.rod_rot[0], self.m.sec.rod_origin[0], self.m.sec.axis_offset
         loc = (np.asarray(cl) - o) @ Rr - a
-        loc = loc + np.cross(rot, loc) + np.array([0.0, 0.0, ub])
+        loc = loc + np.array([0.0, 0.0, ub])
         return (loc + a) @ Rr.T + o
 
     def tip(self):
         """Corrected (tip position (3,), tip tangent (3,), bending angle deg), scene frame."""
         m = self.m
-        dwm, su, sv, ub, rb = self.corrections()
+        dwm, su, sv, ub = self.corrections()
         P, t = m._local_nodes()
         r = P[0, 0, -1].copy()
         t = t[0, 0, -1].copy()
@@ -386,14 +387,9 @@ class EndZones:
             th = math.atan2(t[iu], t[2])
             du = np.zeros(3)
             du[iu], du[2] = math.cos(th), -math.sin(th)
-            dv = np.zeros(3)
-            dv[1 - iu] = 1.0
             # slope along the in-plane axis u; the section x axis is u for 'xz', y for 'yz'
             s_u = su if iu == 0 else sv
             n = t - s_u * du
-            rot = np.zeros(3)
-            if iu == 0:
-                rot[1] = -rb          # base: +x columns longer -> tangent toward -x
         else:
             q = m._q[0, 0, -1]
             w, x, y, z = q
@@ -401,13 +397,8 @@ class EndZones:
                           [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
                           [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
             n = t - su * R[:, 0] - sv * R[:, 1]
-            rot = np.array([0.0, -rb, 0.0])
         n /= np.linalg.norm(n)
-        # rigid base motion: translation along z, small rotation about the base point
-        r = r + np.cross(rot, r) + np.array([0.0, 0.0, ub])
-        n = n + np.cross(rot, n)
-        n /= np.linalg.norm(n)
-        r = r + dwm * n
+        r = r + np.array([0.0, 0.0, ub]) + dwm * n
         ang = math.degrees(math.acos(max(-1.0, min(1.0, n[2]))))
         Rr = m.sec.rod_rot[0]
         pos = Rr @ (r + m.sec.axis_offset) + m.sec.rod_origin[0]

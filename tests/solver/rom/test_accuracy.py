@@ -35,47 +35,29 @@ ANGLE_TOL, TIP_TOL, STIFF_TOL = 0.03, 0.03, 0.05
 ROM_SUBSTEPS = 24
 
 #: (case, protocol, quantity) -> measured relative error of the ROM (at the time of
-#: writing; see experiments/rom_vs_fem.py for the table and what would close the gap)
-#: Why (measured; experiments/rom_vs_fem.py prints the table, the issue note has it):
-#: the section law itself is close (long 2 x 16 interior rotation 0.2 % below the FEM's
-#: cyclic layer at 0.75 mm, test_interior_rotation_matches_long_block_fem; its locking and
-#: unloading within 0.2 %; the curling column's interior 1.6 % low, 6.6 % before session
-#: 9's core shifts and relaxed gradient), the misses are the ends: the ROM's rod alone
-#: (no end zones) is within -0.8 / +1.3 % of the FEM's face after Table 1 for the 2 x 4 /
-#: 2 x 8 blocks, and the end zones add a tilt of +0.077 deg there that the FEM's face
-#: does not show (its unloading drop they get within 0.01-0.05 deg). (The two-column
-#: references' own interiors, at 2.5 / 3 mm, turn 1.7 / 2.3 % less than at 0.75 mm: a
-#: share of their misses after Table 1 is the reference's; see the issue note.) The FEM's bending angle is the least-squares plane of the whole top
-#: face, which carries the gels' free-top bulge (2.5 mm above the wall top at pH 8,
-#: 0.15 mm after unloading); without its end zones the ROM's angle barely changes on
-#: unloading (locked: B2x4 1.349 -> 1.340 deg) while the FEM's face drops 1.396 -> 0.994
-#: (its wall-only top stays at 1.086 -> 1.085). The end-zone tilt is taken in deformed
-#: lateral coordinates like the FEM's plane fit (over the top section's lateral stretch,
-#: ~1.1); what remains is the gel bulge's distribution on the face (a linear 3D solve,
-#: experiments/end_zone_linear3d.py, gets the wall top within 0.04-0.08 deg but
-#: under-predicts the unloading change by 25-30 %: a large-strain effect) and, on the curling column, the
-#: gel top sinking back into the locked wall far less in the FEM than in the shear-lag
-#: bar model. Stiffness: theta is the frame's rotation (the FEM's wall-only top plane,
-#: mesh-converged to 0.4 %; its whole face tilts more, the gel plugs shearing under
-#: their share of the tip force, and that moves 4 % from 2 to 1.5 mm: experiments/
-#: rom_vs_fem.py, STIFF). The two-column references refine the gel radially (3 mm with
-#: 2 / 3 gel elements for 2 x 2, 2.5 / 3 mm with 2 for the others; the curling column 1.5
-#: mm with 3): uniform finer meshes do not converge (the St Venant-Kirchhoff wall
-#: collapses at the shared wall's top), and the gel refinement moved the 2 x 2 block's
-#: face 3-7 % (experiments/rom_vs_fem.py, CASES; with the neo-Hookean SMP law the FEM
-#: converges on uniform meshes, experiments/smp_law_study.py). Region by region
-#: (experiments/end_zone_regions.py) the bars' offsets are 12-31 % too large at pH 8 and
-#: the tilt formula itself, fed with the FEM's region means, misses by 0.13 deg on B2x4:
-#: the agreement that remains is partly compensation (solver/rom/end_zones.py).
+#: writing; ``python -m experiments.end_zone_variants --variants bars`` prints them).
+#: Why: the section law is close (long 2 x 16 interior 0.2 % below the FEM's cyclic layer
+#: at 0.75 mm, test_interior_rotation_matches_long_block_fem; the curling column's 1.6 %
+#: low); the misses are the free top. The FEM's angle is the least-squares plane of the
+#: whole top face, gel bulge included, and the ROM's shear-lag end zones
+#: (solver/rom/end_zones.py) tilt it 0.02-0.04 deg more than the FEM's top does after
+#: Table 1 on the two-column blocks (section planes: experiments/end_zone_planes.py) and
+#: make its unloading drop ~0.03 deg too large; every reduced variant tried so far
+#: misses one or the other (experiments/end_zone_variants.py). Part of B2x8's miss is
+#: its reference's: its 3 mm interior turns ~2 % less than the converged one (its section
+#: planes fall 0.059 deg below the ROM's rod by z = 60 mm; uniform finer meshes do not
+#: converge, the St Venant-Kirchhoff wall collapsing at the shared wall's top). Stiffness:
+#: theta is the frame's rotation (the FEM's wall-only top plane, mesh-converged to 0.4 %;
+#: the whole face's is not, experiments/rom_vs_fem.py, STIFF).
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
-    ("B2x2", "table1", "angle"): 0.111,
-    ("B2x2", "unload", "angle"): 0.157,
-    ("B2x2", "unload", "tip"): 0.033,
-    ("B2x4", "table1", "angle"): 0.047,
-    ("B2x8", "table1", "angle"): 0.042,
-    ("B2x4t05", "table1", "angle"): 0.072,
+    ("B2x2", "table1", "angle"): 0.083,
+    ("B2x2", "unload", "angle"): 0.093,
+    ("B2x4", "table1", "angle"): 0.033,
+    ("B2x8", "table1", "angle"): 0.035,
+    ("B2x4t05", "table1", "angle"): 0.058,
     ("C1x4d1", "table1", "angle"): 0.101,
 }
+
 
 def _ref(key):
     """A section of the reference; its absence is a failure, not a skip."""
