@@ -1,6 +1,6 @@
 """Where along the block the FEM leaves the ROM's rod, and what tilts its top face.
 
-Run:  python -m experiments.end_zone_planes [--cases B2x2 B2x4 C1x4d1] [--out FILE.json]
+Run:  python -m experiments.end_zone_planes [--cases B2x2 B2x4 ...] [--out FILE.json]
 
 Diagnostic of issue 4's remaining misses (the blocks' face angles after Table 1). For each
 case the FEM on its reference mesh (``rom_vs_fem.CASES``, the finest of its pair;
@@ -21,7 +21,7 @@ sub-steps as the accuracy tests), after Table 1 and after unloading:
   the offset's distribution inside the region);
 * the ROM's end zones' change of the angle (face minus rod).
 
-~4 min for the default cases (the curling column's 1.5 mm mesh is most of it).
+~6 min alone for the default cases (the curling column's 1 mm mesh is most of it).
 """
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ from solver import scenes
 from solver.fem.simulate import section_centroid
 
 STATES = {6: "table1", 7: "unload"}
-CASES = ("B2x2", "B2x4", "C1x4d1")
+CASES = ("B2x2", "B2x4", "B2x8", "B2x4t05", "C1x4d1")
 N_SUB = 24            # the accuracy tests' reading (rom_vs_fem's tables use 48)
 
 

@@ -21,7 +21,27 @@ Variants (``solver.rom.end_zones`` has the model and its constants):
 * ``shared-rubbery``: each column's gel relief compliance replaced, in proportion to how
   soft the wall is (w = min(1, 2 EA_g / (EA_g + EA_w))), by the section's area-weighted
   mean: a soft wall relieves as one body with its cores, a glassy one each core in its
-  own tube.
+  own tube;
+* ``held-gel``: the gel's relief stiffness (relief length and offset) its own axial
+  tangent at its current lateral stretch (W'_lam,lam at fixed hole size, "laterally
+  held") instead of the cell law's condensed tangent, which falls with the core because
+  a thinner wall lets it expand more;
+* ``own-force`` (BETA_TOP, BETA_BASE): the face releases the gel's own axial force
+  A_g W'_lam, not N* (which also carries the wall's Poisson force: 2 x 4 block after
+  Table 1, 389 / 411 N against N* 265 / 288 N; unloaded -242 / -292 N against -29 / -42
+  N), and the gel relaxes to its zero-stress stretch at its lateral state (secant: 0.29 /
+  0.28 after Table 1, -0.22 / -0.23 unloaded, where N* / EA_g is 0.15 / -0.04); scanned
+  with BETA_TOP 6 / 20 / 40 (the relief shorter for the larger secant strain).
+
+Measured (session 11, after the base rotation was removed; angle error after Table 1 /
+after unloading, %): bars B2x2 +8.3 / +9.3, B2x4 +3.3 / -1.9, B2x8 +3.5 / +1.3, xi_t 0.5
++5.8 / -2.5, curling column +10.1 / +1.5. ``shared-rubbery`` B2x2 +4.7 / +1.0, B2x4 +1.3
+/ -4.7, B2x8 +2.4 / +0.1, xi_t 0.5 +3.7 / -5.3: its unloading drop stays the bars' (17 %
+too large). ``held-gel`` raises every Table 1 angle (B2x4 +4.0 / -0.5, curling column
++13.2 / +6.7) and puts the single columns' tips off (1 x 2 unloaded: 6.0 %).
+``own-force`` fits no single BETA_TOP: 20 leaves the 1 x 2 column's unloaded tip 6.3 %
+off and B2x4 at +2.8 / -4.6, 40 puts the Table 1 angles closest (B2x4 +1.7, B2x8 +2.6)
+but the unloading 8-32 % off.
 """
 from __future__ import annotations
 
@@ -30,10 +50,17 @@ import json
 import time
 from pathlib import Path
 
+import math
+
 import numpy as np
+from scipy.optimize import brentq
 
 from experiments import rom_vs_fem as R
 from experiments.end_zone_fit import STATES, end_zone_tips
+from solver.materials.gel import ph_to_x
+from solver.rom._cell_law import _pi_at
+from solver.rom._gel_fiber import GP_G, GP_ILAM0, GP_ILAM03
+from solver.rom._wall_law import tau_many
 from solver.rom.end_zones import EndZones
 
 REF_PATH = Path(__file__).resolve().parents[1] / "tests" / "data" / "fem_reference.json"
@@ -63,11 +90,91 @@ class SharedRubbery(EndZones):
         return out
 
 
+def _gel_own(m, lam, a, xH):
+    """The gel's own axial stress W'_lam (MPa, nominal) and its tangent at fixed lateral
+    stretch, at axial stretch lam and hole area ratio a (``_cell_law.gel_cell_point``)."""
+    gp = m.gp
+    P, Pv = _pi_at(math.log(a * lam), 0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, m.PI, m.PIv,
+                   False, xH, gp)
+    G, i0, i3 = gp[GP_G], gp[GP_ILAM0], gp[GP_ILAM03]
+    return G * lam * i0 - G * i3 / lam - a * P, G * i0 + G * i3 / (lam * lam) - a * Pv / lam
+
+
+def top_gel_states(ez):
+    """Per top column: (own axial force N, held tangent EA N, secant stretch to its zero
+    axial stress) of the gel, its lateral state held."""
+    m, s = ez.m, ez.m.sec
+    cq, pH = m._cq[0], m.gel_effective_pH()[0]
+    out = []
+    for c in ez.cols[0]["per"]:
+        gi = c["gel"]
+        wg = s.pt_wg[gi]
+        lam = np.ascontiguousarray(cq[gi, 2])
+        tau = np.empty_like(lam)
+        tau_many(lam, ez._smp.nu, ez._law, tau)
+        a = (tau + cq[gi, 1]) ** 2
+        xH = float(ph_to_x(pH[s.pt_cell[gi[0]]]))
+        own = np.array([_gel_own(m, lam[p], a[p], xH) for p in range(len(gi))])
+        lb, ab = float((wg * lam).sum() / wg.sum()), float((wg * a).sum() / wg.sum())
+        try:
+            l0 = brentq(lambda x: _gel_own(m, x, ab, xH)[0], 0.3 * lb, 4.0 * lb)
+        except ValueError:          # no zero in range: no secant relief
+            l0 = lb
+        out.append((float(wg @ own[:, 0]), float(wg @ own[:, 1]), l0 - lb))
+    return out
+
+
+class HeldGel(EndZones):
+    def _relief(self, top):
+        out = []
+        for (_, EAg, EAw, Geff, _, _), (_, EAh, _) in zip(top, top_gel_states(self)):
+            if not (EAg > 0 and EAw > 0 and EAh > 0):
+                out.append(None)
+                continue
+            ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAh + 1.0 / EAw))
+            f = ell * math.tanh(self.L / ell)
+            out.append((f / EAh, f))
+        return out
+
+
+class OwnForce(EndZones):
+    def update(self, dt, T_zone):
+        # the bars' update with the gel's own force and secant stretch at the top
+        decay, gE, Eeff = self._prony(dt, np.asarray(T_zone, dtype=float))
+        Einf = self._smp.E_inf_MPa
+        top, base = self._element(0, Eeff), self._element(1, Eeff)
+        own = top_gel_states(self)
+        Nb = np.array([b[0] - b[4] for b in base])
+        if self.Nstar is None:
+            self.Nbase = np.zeros_like(Nb)
+            self.dl = np.zeros(len(top))
+        for i, ((_, EAg, EAw, Geff, _, z), (Fg, _, dls)) in enumerate(zip(top, own)):
+            if not (EAg > 0 and EAw > 0):
+                continue
+            ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAg + 1.0 / EAw))
+            f = ell * math.tanh(self.L / ell)
+            self.dg[i] += f * (dls - self.dl[i])
+            self.dl[i] = dls
+            self.dw[i], self.hw[i] = self._prony_strain(
+                Fg * f / self.cols[0]["per"][i]["Aw"], self.dw[i], self.hw[i], decay[z],
+                gE[z], Einf)
+        for i, (_, EAg, _, _, _, z) in enumerate(base):
+            c = self.cols[1]["per"][i]
+            A = c["Ag"] + c["Aw"]
+            self.ub[i], self.hb[i] = self._prony_strain(
+                self.beta_base * c["R"] * Nb[i] / A, self.ub[i], self.hb[i], decay[z],
+                gE[z], Einf, extra=EAg / A)
+        self.Nstar = np.array([-t[0] for t in top])
+        self.Nbase = Nb
+
+
 VARIANTS = {
     "bars": lambda m: EndZones(m),
     "step-modulus (6, 0.2)": lambda m: StepModulus(m, 6.0, 0.2),
     "step-modulus (5, 0.1)": lambda m: StepModulus(m, 5.0, 0.1),
     "shared-rubbery": lambda m: SharedRubbery(m),
+    "held-gel": lambda m: HeldGel(m),
+    **{f"own-force ({b:g}, 0.2)": (lambda m, b=b: OwnForce(m, b, 0.2)) for b in (6.0, 20.0, 40.0)},
 }
 
 
