@@ -210,8 +210,7 @@ class EndZones:
                 xg, yg = cx + ox, oy
                 Ac = math.pi * D * D / 4 if circle else D * D
                 Aw = Ac - Ag
-                per.append(dict(gel=gi, Ag=Ag, xg=xg, yg=yg, Aw=Aw, R=math.sqrt(Ag / math.pi),
-                                cx=cx))
+                per.append(dict(gel=gi, Ag=Ag, xg=xg, yg=yg, Aw=Aw, R=math.sqrt(Ag / math.pi)))
             self.cols.append(dict(per=per, wall=wall))
         if circle:
             self.Iu = self.Iv = math.pi * D ** 4 / 64
