@@ -24,11 +24,16 @@ Reads the FEM cache of ``rom_vs_fem`` (no FEM run). ~2 min on the dev machine.
 
 The linear tilts are slopes over reference X; the FEM fits deformed nodes, ~1.1 x wider
 (divide by that to compare strictly). Measured (B2x4, nu_gel 0.25; the FEM's 3 mm run and
-the ROM's rod): wall-only top -0.235 deg relaxed (FEM -0.279), face after Table 1 +0.010 /
-+0.078 for the two wall moduli (FEM +0.031), change on unloading -0.297 (FEM -0.394; the
-ROM's -0.460): the linear boundary layer explains the wall and the sign and size of the
+the ROM's rod): wall-only top -0.234 deg relaxed (FEM -0.292), face after Table 1 +0.010 /
++0.077 for the two wall moduli (FEM +0.018), change on unloading -0.296 (FEM -0.394; the
+ROM's -0.459): the linear boundary layer explains the wall and the sign and size of the
 face tilts but not the unloading's 28 % gel shrinkage into a locked wall, a large-strain
-effect. Pattern term (``pattern_rad``: the ROM's piecewise tilt formula fed with the
+effect. That agreement after Table 1 rests on the ROM's condensed gel tangent (8.6 MPa,
+which carries the wall's lateral response) taken as the gel's Young's modulus; with the
+gel law's own drained tangent at the cores' state (J ~ 6.4: E 5.2 MPa, nu 0.21) the face
+tilts +0.064 deg, like the ROM's bars, while the unloading change stays -0.30 (drained
+tangent at pH 2, J 6.4: E 3.5, nu -0.18; the condensed one with nu 0.25 / 0.1 / -0.2:
+-0.296 / -0.312 / -0.275): ``--scan``, 1 min, ``end_zone_linear3d_scan.json``. Pattern term (``pattern_rad``: the ROM's piecewise tilt formula fed with the
 field's own per-column region means, minus the face's least-squares tilt): +0.090 /
 +0.028 deg for B2x4 (relaxed / 60 s wall), +0.045 / +0.014 for xi_t 0.5, against the
 FEM's +0.26 / +0.13 (``experiments/end_zone_regions.py``, deformed coordinates; ~1.17 x
@@ -170,11 +175,65 @@ def rom_states(case):
     return [st[6], st[7]]
 
 
+def gel_drained_moduli(J, pH, eps=1e-6):
+    """(E, nu) of the gel's drained tangent (current configuration) at the isotropic
+    swelling J (relative to dry) and pH: finite differences of ``GelLaw.cauchy``."""
+    from solver.materials.gel import GelLaw
+    law = GelLaw(R.GEL, ref_pH=2.0)
+    F = np.eye(3) * J ** (1.0 / 3.0) / law.lam0
+    s0 = law.cauchy(F, pH)[0]
+    s1 = law.cauchy(F @ np.diag([1.0, 1.0, 1.0 + eps]), pH)[0]
+    C11, C12 = (s1[2, 2] - s0[2, 2]) / eps, (s1[0, 0] - s0[0, 0]) / eps
+    return (C11 - C12) * (C11 + 2 * C12) / (C11 + C12), C12 / (C11 + C12)
+
+
+def moduli_scan(case="B2x4"):
+    """The linear prediction's sensitivity to the gel's moduli (rows: state, E_g, nu_g,
+    face tilt deg): the ROM's condensed tangent with nu 0.25-0.4 (what ``main`` uses)
+    against the gel law's own drained tangent at isotropic states near the block's
+    (its top cores' J = lam0^3 (tau + s)^2 lam ~ 6.4 after Table 1 and after unloading,
+    where the locked wall holds the pH 2 gel at its swollen size; also J 5.4 at pH 8)."""
+    from solver.materials import smp_modulus_MPa
+    from solver.materials.smp_params import get_smp_preset
+    spec = R.CASES[case]
+    sc, mesh, basis = local_block(spec["Lh"], spec["xi_t"])
+    t1, un = rom_states(case)
+    dN = np.array(un["Nstar"]) - np.array(t1["Nstar"])
+    E_rel = get_smp_preset(R.SMP).E_inf_MPa
+    E_cold = float(smp_modulus_MPa(295.0, R.SMP))
+    rows = [("table1", t1["Eg"], nu, E_rel, t1["Nstar"], "ROM tangent") for nu in (0.25, 0.0)]
+    rows += [("table1", *gel_drained_moduli(J, 8.0), E_rel, t1["Nstar"], f"drained J {J}")
+             for J in (5.4, 6.4)]
+    rows += [("unload", un["Eg"], nu, E_cold, dN, "ROM tangent") for nu in (0.25, 0.1, -0.2)]
+    rows += [("unload", *gel_drained_moduli(J, 2.0), E_cold, dN, f"drained J {J}")
+             for J in (6.4,)]
+    out = []
+    for state, Eg, nug, Ew, load, what in rows:
+        cs = unit_cases(sc, mesh, basis, Eg, nug, Ew)
+        M = np.column_stack([N for _, N in cs])
+        e = np.linalg.solve(M, np.asarray(load, float))
+        tilt = sum(ei * end_corrections(sc, mesh, U)["face"][1] for ei, (U, _) in zip(e, cs))
+        out.append(dict(state=state, what=what, E_gel_MPa=float(Eg), nu_gel=float(nug),
+                        E_wall_MPa=float(Ew), face_tilt_deg=math.degrees(tilt)))
+        print(f"{case} {state:7s} {what:12s} E_g {Eg:6.3f} nu {nug:+.3f} E_w {Ew:7.1f}: "
+              f"face {math.degrees(tilt):+.4f} deg", flush=True)
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="experiments/results/end_zone_linear3d.json")
     ap.add_argument("--fem-cache", default="experiments/results/rom_vs_fem_fem_cache.json")
+    ap.add_argument("--scan", action="store_true",
+                    help="only the gel-moduli sensitivity of the 2 x 4 block (moduli_scan)")
     args = ap.parse_args(argv)
+    if args.scan:
+        rows = moduli_scan()
+        out = Path(args.out).with_name("end_zone_linear3d_scan.json")
+        out.write_text(json.dumps(dict(command="python -m experiments.end_zone_linear3d --scan",
+                                       case="B2x4", rows=rows), indent=1))
+        print(f"wrote {out}")
+        return rows
     t0 = time.perf_counter()
     cache = json.loads(Path(args.fem_cache).read_text())
     from solver.materials import smp_modulus_MPa
