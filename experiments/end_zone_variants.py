@@ -11,6 +11,8 @@ and the tip error (% of the FEM's tip displacement), as ``test_accuracy`` comput
 Variants (``solver.rom.end_zones`` has the model and its constants):
 
 * ``bars``: the module as it is;
+* ``column-tangent``: the bars before session 11's relief modulus, each column's gel bar
+  with its own condensed tangent;
 * ``step-modulus`` (BETA_TOP, BETA_BASE): the wall's modulus in the relief length taken as
   the step's algorithmic one (E_inf + sum_b gE_b: relaxed over a slow rubbery step, glassy
   when cold) instead of the preset's t_obs reading. Its relief length is the same for 15,
@@ -33,15 +35,23 @@ Variants (``solver.rom.end_zones`` has the model and its constants):
   0.28 after Table 1, -0.22 / -0.23 unloaded, where N* / EA_g is 0.15 / -0.04); scanned
   with BETA_TOP 6 / 20 / 40 (the relief shorter for the larger secant strain).
 
-Measured (session 11, after the base rotation was removed; angle error after Table 1 /
-after unloading, %): bars B2x2 +8.3 / +9.3, B2x4 +3.3 / -1.9, B2x8 +3.5 / +1.3, xi_t 0.5
-+5.8 / -2.5, curling column +10.1 / +1.5. ``shared-rubbery`` B2x2 +4.7 / +1.0, B2x4 +1.3
-/ -4.7, B2x8 +2.4 / +0.1, xi_t 0.5 +3.7 / -5.3: its unloading drop stays the bars' (17 %
-too large). ``held-gel`` raises every Table 1 angle (B2x4 +4.0 / -0.5, curling column
-+13.2 / +6.7) and puts the single columns' tips off (1 x 2 unloaded: 6.0 %).
-``own-force`` fits no single BETA_TOP: 20 leaves the 1 x 2 column's unloaded tip 6.3 %
-off and B2x4 at +2.8 / -4.6, 40 puts the Table 1 angles closest (B2x4 +1.7, B2x8 +2.6)
-but the unloading 8-32 % off.
+Measured (session 11, 24 sub-steps; angle error after Table 1 / after unloading, %; the
+variants above change the current ``bars`` unless they say otherwise):
+
+| variant | B2x2 | B2x4 | B2x8 | B2x4t05 | C1x4d1 |
+| --- | --- | --- | --- | --- | --- |
+| bars (section relief modulus) | +3.9 / +9.7 | +0.9 / -2.4 | +2.2 / +1.1 | +3.2 / -3.0 | +10.1 / +1.5 |
+| column-tangent | +8.3 / +9.3 | +3.3 / -1.9 | +3.5 / +1.3 | +5.8 / -2.5 | +10.1 / +1.5 |
+| step-modulus (6, 0.2) | +5.7 / +14.1 | +2.0 / -0.9 | +2.7 / +1.7 | +4.2 / -1.6 | +11.1 / +3.2 |
+| shared-rubbery | +1.1 / +3.4 | -0.8 / -4.6 | +1.4 / +0.1 | +1.5 / -5.3 | +10.1 / +1.5 |
+| held-gel | +9.5 / +13.7 | +4.0 / -0.5 | +3.8 / +1.9 | +6.5 / -0.9 | +13.2 / +6.7 |
+| own-force (20, 0.2) | +6.9 / -10.7 | +2.8 / -4.6 | +3.2 / +0.2 | +5.0 / -1.4 | +12.9 / -3.9 |
+| own-force (40, 0.2) | +4.8 / +32.3 | +1.7 / +8.3 | +2.6 / +5.7 | +3.8 / +11.5 | +10.0 / +19.7 |
+
+``shared-rubbery``'s unloading drop is the bars' glassy one, 16 % too large (B2x4: -0.459
+against the FEM's -0.394 deg, ``end_zone_linear3d``), which the Table 1 excess had hidden.
+``held-gel`` and ``own-force`` also put the single columns' tips off (1 x 2 unloaded: 6.0
+% / 6.3 % at BETA_TOP 20, 20 % at 40).
 """
 from __future__ import annotations
 
@@ -64,6 +74,19 @@ from solver.rom._wall_law import tau_many
 from solver.rom.end_zones import EndZones
 
 REF_PATH = Path(__file__).resolve().parents[1] / "tests" / "data" / "fem_reference.json"
+
+
+class ColumnTangent(EndZones):
+    def _relief(self, top):
+        out = []
+        for _, EAg, EAw, Geff, _, _ in top:
+            if not (EAg > 0 and EAw > 0):
+                out.append(None)
+                continue
+            ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAg + 1.0 / EAw))
+            f = ell * math.tanh(self.L / ell)
+            out.append((f / EAg, f))
+        return out
 
 
 class StepModulus(EndZones):
@@ -170,6 +193,7 @@ class OwnForce(EndZones):
 
 VARIANTS = {
     "bars": lambda m: EndZones(m),
+    "column-tangent": lambda m: ColumnTangent(m),
     "step-modulus (6, 0.2)": lambda m: StepModulus(m, 6.0, 0.2),
     "step-modulus (5, 0.1)": lambda m: StepModulus(m, 5.0, 0.1),
     "shared-rubbery": lambda m: SharedRubbery(m),

@@ -22,7 +22,8 @@ Prony law, so a glassy wall locks what it holds and a rubbery one relaxes):
         unit length; over a column of length L clamped at the base the gel top moves by
         delta_g = N* f / EA_g and the wall top by delta_w = -N* f / EA_w relative to the
         rod, f = l tanh(L / l), l = (k_s (1/EA_g + 1/EA_w))^(-1/2) (EA_w with the SMP's
-        effective modulus E_eff(T)). The gel part is integrated with its tangent
+        effective modulus E_eff(T); EA_g with the section's gel modulus, "Relief
+        modulus" below). The gel part is integrated with its tangent
         (d delta_g = dN* f / EA_g), the wall part as a Prony "fibre" loaded by the
         stress -N* f / A_w.
   base: extra elongation u_b of a Prony fibre (plus the gel's tangent) loaded by
@@ -60,6 +61,24 @@ face; without it the angle errors after Table 1 / after unloading (24 sub-steps)
 B2x2 +11.1 / +15.7 -> +8.3 / +9.3 %, B2x4 +4.7 / -0.1 -> +3.3 / -1.9 %, B2x8 +4.2 / +2.1
 -> +3.5 / +1.3 %, xi_t 0.5 +7.2 / -0.6 -> +5.8 / -2.5 % (``python -m
 experiments.end_zone_variants``; single columns and the curling column are unchanged).
+
+Relief modulus (session 11): the gel bar's modulus is the section's, EA_g = E_bar A_g
+with E_bar the top element's condensed gel tangents summed over its columns per unit of
+their gel area, not each column's own. The FEM's gel tops rise in proportion to their
+axial stress N* / A_g under a common modulus: after Table 1 the 17 mm core's top over the
+16 mm core's is 0.955 (2 x 4 block) against a stress ratio of 0.959, 0.979 against 0.983
+(xi_t 0.5), 0.936 against 0.959 (2 x 8); with each column's own tangent the bars put
+them level (ratio 0.99, ``experiments/end_zone_regions.py``). That tangent falls with
+the core (8.95 / 8.67 / 8.39 MPa for 15 / 16 / 17 mm) because a thinner wall lets the
+interior core expand more, a section property the free top's relief does not share; it
+made two thirds of the blocks' excess tilt (session 10). Angle errors after Table 1 /
+after unloading (24 sub-steps): B2x2 +8.3 / +9.3 -> +3.9 / +9.7 %, B2x4 +3.3 / -1.9 ->
++0.9 / -2.4 %, B2x8 +3.5 / +1.3 -> +2.2 / +1.1 %, xi_t 0.5 +5.8 / -2.5 -> +3.2 / -3.0 %
+(``python -m experiments.end_zone_variants``, variant ``column-tangent`` the model
+before); with the neo-Hookean SMP law the same change lowers every block's Table 1
+error by 0.4-2.3 points and moves the unloaded ones by +0.1-1.3. Single columns are
+unchanged, so their FEM compliances, flat in the core size (gel top per unit N* / A_g:
+1.03 / 1.04 / 0.99 mm/MPa) where the bars' grow (1.16 / 1.23 / 1.30), stay unfollowed.
 
 BETA_TOP and BETA_BASE are the two constants of this model, fitted to the FEM's single
 columns (bending_block(1, Lv) with Lv = 2, 4, 8: 16 mm cores in 20 mm frames, validation
@@ -315,15 +334,21 @@ class EndZones:
 
     def _relief(self, top):
         """Per top column: (gel offset per unit N*, f = l tanh(L / l)) of the shear-lag
-        bars (module doc), None where a bar has no stiffness."""
+        bars (module doc), None where a bar has no stiffness. The gel bar's modulus is
+        the section's: its columns' condensed tangents per unit area, averaged (module
+        doc, "Relief modulus")."""
+        per = self.cols[0]["per"]
+        ok = [i for i, t in enumerate(top) if t[1] > 0 and t[2] > 0]
+        Ebar = (sum(top[i][1] for i in ok) / sum(per[i]["Ag"] for i in ok)) if ok else 0.0
         out = []
-        for Ng, EAg, EAw, Geff, _, z in top:
-            if not (EAg > 0 and EAw > 0):
+        for i, (Ng, EAg, EAw, Geff, _, z) in enumerate(top):
+            if i not in ok:
                 out.append(None)
                 continue
-            ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAg + 1.0 / EAw))
+            EAr = Ebar * per[i]["Ag"]
+            ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAr + 1.0 / EAw))
             f = ell * math.tanh(self.L / ell)
-            out.append((f / EAg, f))
+            out.append((f / EAr, f))
         return out
 
     @staticmethod

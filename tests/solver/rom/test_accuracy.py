@@ -38,23 +38,21 @@ ROM_SUBSTEPS = 24
 #: writing; ``python -m experiments.end_zone_variants --variants bars`` prints them).
 #: Why: the section law is close (long 2 x 16 interior 0.2 % below the FEM's cyclic layer
 #: at 0.75 mm, test_interior_rotation_matches_long_block_fem; the curling column's 1.6 %
-#: low); the misses are the free top. The FEM's angle is the least-squares plane of the
-#: whole top face, gel bulge included, and the ROM's shear-lag end zones
-#: (solver/rom/end_zones.py) tilt it 0.02-0.04 deg more than the FEM's top does after
-#: Table 1 on the two-column blocks (section planes: experiments/end_zone_planes.py) and
-#: make its unloading drop ~0.03 deg too large; every reduced variant tried so far
-#: misses one or the other (experiments/end_zone_variants.py). Part of B2x8's miss is
-#: its reference's: its 3 mm interior turns ~2 % less than the converged one (its section
-#: planes fall 0.059 deg below the ROM's rod by z = 60 mm; uniform finer meshes do not
-#: converge, the St Venant-Kirchhoff wall collapsing at the shared wall's top). Stiffness:
-#: theta is the frame's rotation (the FEM's wall-only top plane, mesh-converged to 0.4 %;
-#: the whole face's is not, experiments/rom_vs_fem.py, STIFF).
+#: low); the misses are the free top, where the FEM's angle is the least-squares plane of
+#: the whole face, gel bulge included. The 2 x 2 block is all end zone: after unloading
+#: its face (0.29 deg) is what is left of a 0.40 deg drop, which the ROM's shear-lag end
+#: zones (solver/rom/end_zones.py) overstate as they do on every block (B2x4: -0.459
+#: against -0.394 deg, experiments/end_zone_linear3d.py), and no reduced variant tried
+#: fixes that drop without breaking Table 1 (experiments/end_zone_variants.py). On the
+#: curling column the face is the gel-over-wall step seen across the frustum's offset
+#: core, which the end zones overstate. The xi_t = 0.5 block sits at the edge (+3.2 /
+#: -3.0 %). Stiffness: theta is the frame's rotation (the FEM's wall-only top plane,
+#: mesh-converged to 0.4 %; the whole face's is not, experiments/rom_vs_fem.py, STIFF).
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
-    ("B2x2", "table1", "angle"): 0.083,
-    ("B2x2", "unload", "angle"): 0.093,
-    ("B2x4", "table1", "angle"): 0.033,
-    ("B2x8", "table1", "angle"): 0.035,
-    ("B2x4t05", "table1", "angle"): 0.058,
+    ("B2x2", "table1", "angle"): 0.039,
+    ("B2x2", "unload", "angle"): 0.097,
+    ("B2x4t05", "table1", "angle"): 0.032,
+    ("B2x4t05", "unload", "angle"): 0.030,
     ("C1x4d1", "table1", "angle"): 0.101,
 }
 
