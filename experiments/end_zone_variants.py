@@ -78,15 +78,8 @@ REF_PATH = Path(__file__).resolve().parents[1] / "tests" / "data" / "fem_referen
 
 class ColumnTangent(EndZones):
     def _relief(self, top):
-        out = []
-        for _, EAg, EAw, Geff, _, _ in top:
-            if not (EAg > 0 and EAw > 0):
-                out.append(None)
-                continue
-            ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAg + 1.0 / EAw))
-            f = ell * math.tanh(self.L / ell)
-            out.append((f / EAg, f))
-        return out
+        return [self._bar(EAg, EAw, Geff) if EAg > 0 and EAw > 0 else None
+                for _, EAg, EAw, Geff, _, _ in top]
 
 
 class StepModulus(EndZones):
@@ -149,15 +142,8 @@ def top_gel_states(ez):
 
 class HeldGel(EndZones):
     def _relief(self, top):
-        out = []
-        for (_, EAg, EAw, Geff, _, _), (_, EAh, _) in zip(top, top_gel_states(self)):
-            if not (EAg > 0 and EAw > 0 and EAh > 0):
-                out.append(None)
-                continue
-            ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAh + 1.0 / EAw))
-            f = ell * math.tanh(self.L / ell)
-            out.append((f / EAh, f))
-        return out
+        return [self._bar(EAh, EAw, Geff) if EAg > 0 and EAw > 0 and EAh > 0 else None
+                for (_, EAg, EAw, Geff, _, _), (_, EAh, _) in zip(top, top_gel_states(self))]
 
 
 class OwnForce(EndZones):
@@ -174,8 +160,7 @@ class OwnForce(EndZones):
         for i, ((_, EAg, EAw, Geff, _, z), (Fg, _, dls)) in enumerate(zip(top, own)):
             if not (EAg > 0 and EAw > 0):
                 continue
-            ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAg + 1.0 / EAw))
-            f = ell * math.tanh(self.L / ell)
+            f = self._bar(EAg, EAw, Geff)[1]
             self.dg[i] += f * (dls - self.dl[i])
             self.dl[i] = dls
             self.dw[i], self.hw[i] = self._prony_strain(

@@ -340,16 +340,15 @@ class EndZones:
         per = self.cols[0]["per"]
         ok = [i for i, t in enumerate(top) if t[1] > 0 and t[2] > 0]
         Ebar = (sum(top[i][1] for i in ok) / sum(per[i]["Ag"] for i in ok)) if ok else 0.0
-        out = []
-        for i, (Ng, EAg, EAw, Geff, _, z) in enumerate(top):
-            if i not in ok:
-                out.append(None)
-                continue
-            EAr = Ebar * per[i]["Ag"]
-            ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAr + 1.0 / EAw))
-            f = ell * math.tanh(self.L / ell)
-            out.append((f / EAr, f))
-        return out
+        return [self._bar(Ebar * per[i]["Ag"], t[2], t[3]) if i in ok else None
+                for i, t in enumerate(top)]
+
+    def _bar(self, EAr, EAw, Geff):
+        """(gel offset per unit N*, f = l tanh(L / l)) of the shear-lag bars with gel and
+        wall stiffnesses EAr, EAw (N) and the gel's shear modulus Geff (module doc)."""
+        ell = 1.0 / math.sqrt(self.beta_top * Geff * (1.0 / EAr + 1.0 / EAw))
+        f = ell * math.tanh(self.L / ell)
+        return f / EAr, f
 
     @staticmethod
     def _prony_strain(sig, x_old, h_old, decay, gE, Einf, extra=0.0):
