@@ -48,8 +48,9 @@ variants above change the current ``bars`` unless they say otherwise):
 | own-force (20, 0.2) | +6.9 / -10.7 | +2.8 / -4.6 | +3.2 / +0.2 | +5.0 / -1.4 | +12.9 / -3.9 |
 | own-force (40, 0.2) | +4.8 / +32.3 | +1.7 / +8.3 | +2.6 / +5.7 | +3.8 / +11.5 | +10.0 / +19.7 |
 
-``shared-rubbery``'s unloading drop is the bars' glassy one, 16 % too large (B2x4: -0.459
-against the FEM's -0.394 deg, ``end_zone_linear3d``), which the Table 1 excess had hidden.
+``shared-rubbery`` leaves the bars' glassy sink as it is, whose unloading drop is 8-18 %
+too large on the two-column blocks (the end zones' change B2x4 -0.430 against the FEM's
+-0.394 deg, ``end_zone_linear3d``), which its lower Table 1 angles no longer hide.
 ``held-gel`` and ``own-force`` also put the single columns' tips off (1 x 2 unloaded: 6.0
 % / 6.3 % at BETA_TOP 20, 20 % at 40).
 """

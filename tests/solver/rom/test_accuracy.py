@@ -41,7 +41,7 @@ ROM_SUBSTEPS = 24
 #: low); the misses are the free top, where the FEM's angle is the least-squares plane of
 #: the whole face, gel bulge included. The 2 x 2 block is all end zone: after unloading
 #: its face (0.29 deg) is what is left of a 0.40 deg drop, which the ROM's shear-lag end
-#: zones (solver/rom/end_zones.py) overstate as they do on every block (B2x4: -0.459
+#: zones (solver/rom/end_zones.py) overstate as they do on every block (B2x4: -0.430
 #: against -0.394 deg, experiments/end_zone_linear3d.py), and no reduced variant tried
 #: fixes that drop without breaking Table 1 (experiments/end_zone_variants.py). On the
 #: curling column the face is the gel-over-wall step seen across the frustum's offset
