@@ -109,6 +109,14 @@ def unit_cases(sc, mesh, basis, Eg, nug, Ew):
     return out
 
 
+def superposed(sc, mesh, basis, Eg, nug, Ew, load):
+    """``unit_cases`` and the eigenstrain weights that reproduce the interior gel forces
+    ``load`` (N per column, compression positive)."""
+    cs = unit_cases(sc, mesh, basis, Eg, nug, Ew)
+    M = np.column_stack([N for _, N in cs])
+    return cs, np.linalg.solve(M, np.asarray(load, float))
+
+
 def _plane(X, U, nodes, w):
     """Mean axial displacement and the weighted least-squares slope du_z/dX."""
     x = X[nodes, 0] - (w * X[nodes, 0]).sum() / w.sum()
@@ -209,9 +217,7 @@ def moduli_scan(case="B2x4"):
              for J in (6.4,)]
     out = []
     for state, Eg, nug, Ew, load, what in rows:
-        cs = unit_cases(sc, mesh, basis, Eg, nug, Ew)
-        M = np.column_stack([N for _, N in cs])
-        e = np.linalg.solve(M, np.asarray(load, float))
+        cs, e = superposed(sc, mesh, basis, Eg, nug, Ew, load)
         tilt = sum(ei * end_corrections(sc, mesh, U)["face"][1] for ei, (U, _) in zip(e, cs))
         out.append(dict(state=state, what=what, E_gel_MPa=float(Eg), nu_gel=float(nug),
                         E_wall_MPa=float(Ew), face_tilt_deg=math.degrees(tilt)))
@@ -270,9 +276,7 @@ def main(argv=None):
             for tag, Eg, Ew, load in [(f"T1 E_w {k}", t1["Eg"], E, t1["Nstar"])
                                       for k, E in E_hot.items()] + \
                                      [("unload", un["Eg"], E_cold, dN)]:
-                cs = unit_cases(sc, mesh, basis, Eg, nug, Ew)
-                M = np.column_stack([N for _, N in cs])
-                e = np.linalg.solve(M, np.asarray(load, float))
+                cs, e = superposed(sc, mesh, basis, Eg, nug, Ew, load)
                 corr = sum(ei * np.array([v for v in end_corrections(sc, mesh, U).values()])
                            for ei, (U, _) in zip(e, cs))
                 pred[tag] = {k: dict(offset_mm=float(c[0]), tilt_deg=math.degrees(c[1]))

@@ -58,10 +58,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from pathlib import Path
-
-import math
 
 import numpy as np
 from scipy.optimize import brentq
@@ -148,17 +147,14 @@ class HeldGel(EndZones):
 
 
 class OwnForce(EndZones):
-    def update(self, dt, T_zone):
-        # the bars' update with the gel's own force and secant stretch at the top
-        decay, gE, Eeff = self._prony(dt, np.asarray(T_zone, dtype=float))
-        Einf = self._smp.E_inf_MPa
-        top, base = self._element(0, Eeff), self._element(1, Eeff)
-        own = top_gel_states(self)
-        Nb = np.array([b[0] - b[4] for b in base])
-        if self.Nstar is None:
-            self.Nbase = np.zeros_like(Nb)
-            self.dl = np.zeros(len(top))
-        for i, ((_, EAg, EAw, Geff, _, z), (Fg, _, dls)) in enumerate(zip(top, own)):
+    def __init__(self, *args):
+        super().__init__(*args)
+        self.dl = np.zeros(len(self.cols[0]["per"]))    # the gels' secant stretch
+
+    def _update_top(self, top, Nstar, dN, decay, gE, Einf):
+        # the gel's own force and secant stretch at the top, in place of N*
+        for i, ((_, EAg, EAw, Geff, _, z), (Fg, _, dls)) in enumerate(
+                zip(top, top_gel_states(self))):
             if not (EAg > 0 and EAw > 0):
                 continue
             f = self._bar(EAg, EAw, Geff)[1]
@@ -167,14 +163,6 @@ class OwnForce(EndZones):
             self.dw[i], self.hw[i] = self._prony_strain(
                 Fg * f / self.cols[0]["per"][i]["Aw"], self.dw[i], self.hw[i], decay[z],
                 gE[z], Einf)
-        for i, (_, EAg, _, _, _, z) in enumerate(base):
-            c = self.cols[1]["per"][i]
-            A = c["Ag"] + c["Aw"]
-            self.ub[i], self.hb[i] = self._prony_strain(
-                self.beta_base * c["R"] * Nb[i] / A, self.ub[i], self.hb[i], decay[z],
-                gE[z], Einf, extra=EAg / A)
-        self.Nstar = np.array([-t[0] for t in top])
-        self.Nbase = Nb
 
 
 VARIANTS = {

@@ -310,7 +310,12 @@ class EndZones:
         if self.Nstar is None:
             self.Nstar = np.zeros_like(Nstar)
             self.Nbase = np.zeros_like(Nb)
-        dN = Nstar - self.Nstar
+        self._update_top(top, Nstar, Nstar - self.Nstar, decay, gE, Einf)
+        self._update_base(base, Nb, decay, gE, Einf)
+        self.Nstar, self.Nbase = Nstar, Nb
+
+    def _update_top(self, top, Nstar, dN, decay, gE, Einf):
+        """The top's gel and wall offsets after a step: N* per column now and its change."""
         for i, rel in enumerate(self._relief(top)):
             if rel is None:
                 continue
@@ -322,6 +327,9 @@ class EndZones:
             sig = -Nstar[i] * f / self.cols[0]["per"][i]["Aw"]
             self.dw[i], self.hw[i] = self._prony_strain(sig, self.dw[i], self.hw[i],
                                                         decay[z], gE[z], Einf)
+
+    def _update_base(self, base, Nb, decay, gE, Einf):
+        """The base's extra elongation per column after a step (Nb: the core's extra push)."""
         for i, (Ng, EAg, EAw, Geff, _, z) in enumerate(base):
             R = self.cols[1]["per"][i]["R"]
             A = self.cols[1]["per"][i]["Ag"] + self.cols[1]["per"][i]["Aw"]
@@ -330,7 +338,6 @@ class EndZones:
             self.ub[i], self.hb[i] = self._prony_strain(sig, self.ub[i], self.hb[i],
                                                         decay[z], gE[z], Einf,
                                                         extra=EAg / A)
-        self.Nstar, self.Nbase = Nstar, Nb
 
     def _relief(self, top):
         """Per top column: (gel offset per unit N*, f = l tanh(L / l)) of the shear-lag
