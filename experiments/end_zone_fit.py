@@ -85,11 +85,20 @@ def main(argv=None):
         if not (fem and fem.get("converged")):
             raise SystemExit(f"no converged FEM run {R.fem_key(case, fine)} in the cache: run "
                              f"python -m experiments.rom_vs_fem --smp-law {args.smp_law}")
+        tm = R.time_meshes(case)[0]
+        tcs = {w: R.time_correction(cache, case, tm, w) for w in STATES.values()}
+        if any(tc is None for tc in tcs.values()):
+            print(f"{case}: no time study of {R.fem_key(case, tm)} in the cache (python -m "
+                  f"experiments.rom_vs_fem --smp-law {args.smp_law}): its 4-sub-ramp tips, "
+                  "not time-corrected")
+            tcs = {w: dict(tip_correction_mm=[0.0, 0.0, 0.0]) for w in STATES.values()}
         sc, out = tips(case, pairs)
         X = np.array([0.0, 0.0, sc.length_mm])
         for p in pairs:
-            for i in STATES:
-                tf = np.asarray(fem["steps"][i]["tip_mm"])
+            for i, w in STATES.items():
+                # the FEM's tip corrected for its time steps (test_accuracy's reference)
+                tf = (np.asarray(fem["steps"][i]["tip_mm"])
+                      + np.asarray(tcs[w]["tip_correction_mm"]))
                 errs[p].append(float(np.linalg.norm(out[p][i] - tf) / np.linalg.norm(tf - X)))
     labels = [f"{c} {w}" for c in COLUMNS for w in STATES.values()]
     print("tip errors, % of the FEM's tip displacement: " + ", ".join(labels))

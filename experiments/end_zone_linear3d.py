@@ -26,7 +26,7 @@ The linear tilts are slopes over reference X; the FEM fits deformed nodes, ~1.1 
 (divide by that to compare strictly). Measured (B2x4, nu_gel 0.25; the FEM's 3 mm run and
 the ROM's rod): wall-only top -0.234 deg relaxed (FEM -0.292), face after Table 1 +0.010 /
 +0.077 for the two wall moduli (FEM +0.018), change on unloading -0.296 (FEM -0.394; the
-ROM's -0.430): the linear boundary layer explains the wall and the sign and size of the
+ROM's -0.427): the linear boundary layer explains the wall and the sign and size of the
 face tilts but not the unloading's 28 % gel shrinkage into a locked wall, a large-strain
 effect. That agreement after Table 1 rests on the ROM's condensed gel tangent (8.6 MPa,
 which carries the wall's lateral response) taken as the gel's Young's modulus; with the

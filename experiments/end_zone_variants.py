@@ -11,6 +11,12 @@ and the tip error (% of the FEM's tip displacement), as ``test_accuracy`` comput
 Variants (``solver.rom.end_zones`` has the model and its constants):
 
 * ``bars``: the module as it is;
+* ``step-tangent`` (6, 0.2): the bars before session 12, the gel's relief modulus the
+  kernel's condensed tangent at the step's algorithmic wall modulus (E_inf + sum_b gE_b:
+  86 / 162 / 564 MPa at 360 K for 300 / 150 / 37.5 s steps), so its answers depend on the
+  sub-step count (first order; the figures below are at 24);
+* ``instantaneous-hoop``: that tangent's limit of vanishing steps, the hoop restraint of
+  the unrelaxed wall (E_inf + sum_b E_b) at every temperature;
 * ``column-tangent``: the bars before session 11's relief modulus, each column's gel bar
   with its own condensed tangent;
 * ``step-modulus`` (BETA_TOP, BETA_BASE): the wall's modulus in the relief length taken as
@@ -35,21 +41,32 @@ Variants (``solver.rom.end_zones`` has the model and its constants):
   0.28 after Table 1, -0.22 / -0.23 unloaded, where N* / EA_g is 0.15 / -0.04); scanned
   with BETA_TOP 6 / 20 / 40 (the relief shorter for the larger secant strain).
 
-Measured (session 11, 24 sub-steps; angle error after Table 1 / after unloading, %; the
-variants above change the current ``bars`` unless they say otherwise):
+Measured (session 12, 24 sub-steps, against the FEM's time-converged references;
+angle error after Table 1 / after unloading, %, and the largest of the single columns'
+six tip errors, % of their displacement; the variants change the current ``bars`` unless
+they say otherwise):
 
-| variant | B2x2 | B2x4 | B2x8 | B2x4t05 | C1x4d1 |
-| --- | --- | --- | --- | --- | --- |
-| bars (section relief modulus) | +3.9 / +9.7 | +0.9 / -2.4 | +2.2 / +1.1 | +3.2 / -3.0 | +10.1 / +1.5 |
-| column-tangent | +8.3 / +9.3 | +3.3 / -1.9 | +3.5 / +1.3 | +5.8 / -2.5 | +10.1 / +1.5 |
-| step-modulus (6, 0.2) | +5.7 / +14.1 | +2.0 / -0.9 | +2.7 / +1.7 | +4.2 / -1.6 | +11.1 / +3.2 |
-| shared-rubbery | +1.1 / +3.4 | -0.8 / -4.6 | +1.4 / +0.1 | +1.5 / -5.3 | +10.1 / +1.5 |
-| held-gel | +9.5 / +13.7 | +4.0 / -0.5 | +3.8 / +1.9 | +6.5 / -0.9 | +13.2 / +6.7 |
-| own-force (20, 0.2) | +6.9 / -10.7 | +2.8 / -4.6 | +3.2 / +0.2 | +5.0 / -1.4 | +12.9 / -3.9 |
-| own-force (40, 0.2) | +4.8 / +32.3 | +1.7 / +8.3 | +2.6 / +5.7 | +3.8 / +11.5 | +10.0 / +19.7 |
+| variant | B2x2 | B2x4 | B2x8 | B2x4t05 | C1x4d1 | single columns' tips (max) |
+| --- | --- | --- | --- | --- | --- | --- |
+| bars | +4.0 / +12.4 | +0.8 / -1.9 | +1.9 / +1.0 | +3.1 / -2.5 | +10.4 / +3.2 | 1.7 |
+| step-tangent (6, 0.2) | +3.4 / +11.0 | +0.5 / -2.4 | +1.8 / +0.8 | +2.7 / -3.0 | +9.7 / +2.0 | 1.5 |
+| instantaneous-hoop | +3.1 / +10.3 | +0.3 / -2.6 | +1.7 / +0.7 | +2.5 / -3.2 | +9.3 / +1.3 | 1.7 |
+| column-tangent | +8.9 / +13.1 | +3.5 / -1.1 | +3.3 / +1.4 | +5.9 / -1.6 | +10.4 / +3.2 | 1.7 |
+| step-modulus (6, 0.2) | +5.2 / +15.3 | +1.5 / -0.9 | +2.3 / +1.4 | +3.7 / -1.5 | +10.6 / +3.6 | 1.7 |
+| step-modulus (5, 0.1) | +5.7 / +8.3 | +1.8 / -4.5 | +2.4 / -0.2 | +4.0 / -5.5 | +11.4 / -3.1 | 6.9 |
+| shared-rubbery | +1.2 / +6.1 | -0.9 / -4.1 | +1.1 / +0.1 | +1.4 / -4.7 | +10.4 / +3.2 | 1.7 |
+| held-gel | +8.9 / +13.7 | +3.5 / -0.8 | +3.3 / +1.5 | +5.9 / -1.2 | +12.7 / +6.6 | 5.6 |
+| own-force (6, 0.2) | +12.3 / -88.7 | +5.2 / -40.9 | +4.2 / -15.7 | +7.7 / -37.8 | +20.2 / -70.9 | 74.4 |
+| own-force (20, 0.2) | +6.4 / -11.9 | +2.3 / -5.2 | +2.7 / -0.3 | +4.5 / -2.1 | +12.3 / -4.9 | 7.7 |
+| own-force (40, 0.2) | +4.2 / +30.6 | +1.2 / +7.5 | +2.2 / +5.1 | +3.3 / +10.7 | +9.5 / +18.6 | 18.1 |
 
-``shared-rubbery`` leaves the bars' glassy sink as it is, whose unloading drop is 8-18 %
-too large on the two-column blocks (the end zones' change B2x4 -0.430 against the FEM's
+A stiffer hoop restraint in the relief (step-tangent, instantaneous-hoop) scores better
+here, the wall's E_eff (bars) worse: the bars are kept at E_eff because it is the
+modulus of the process (an hour-long ramp at 360 K, where the wall relaxes in 15 s) and
+the one the wall bar already uses; the unrelaxed wall's is not, and the step's is not a
+modulus of the physics at all.
+``shared-rubbery`` leaves the bars' glassy sink as it is, whose unloading drop is 7-18 %
+too large on the two-column blocks (the end zones' change B2x4 -0.427 against the FEM's
 -0.394 deg, ``end_zone_linear3d``), which its lower Table 1 angles no longer hide.
 ``held-gel`` and ``own-force`` also put the single columns' tips off (1 x 2 unloaded: 6.0
 % / 6.3 % at BETA_TOP 20, 20 % at 40).
@@ -80,6 +97,17 @@ class ColumnTangent(EndZones):
     def _relief(self, top):
         return [self._bar(EAg, EAw, Geff) if EAg > 0 and EAw > 0 else None
                 for _, EAg, EAw, Geff, _, _ in top]
+
+
+class StepTangent(EndZones):
+    def _relief_tangents(self, Eeff):
+        return self.m._cq[0][:, 5].copy()       # the kernel's, at the step's Et
+
+
+class InstantHoop(EndZones):
+    def _relief_tangents(self, Eeff):
+        p = self._smp                           # the unrelaxed wall, at every T
+        return super()._relief_tangents(np.full_like(Eeff, p.E_inf_MPa + sum(p.prony_E_MPa)))
 
 
 class StepModulus(EndZones):
@@ -167,6 +195,8 @@ class OwnForce(EndZones):
 
 VARIANTS = {
     "bars": lambda m: EndZones(m),
+    "step-tangent (6, 0.2)": lambda m: StepTangent(m, 6.0, 0.2),
+    "instantaneous-hoop": lambda m: InstantHoop(m),
     "column-tangent": lambda m: ColumnTangent(m),
     "step-modulus (6, 0.2)": lambda m: StepModulus(m, 6.0, 0.2),
     "step-modulus (5, 0.1)": lambda m: StepModulus(m, 5.0, 0.1),
@@ -189,10 +219,9 @@ def score(ref, case, variants):
         out[v] = {}
         for k, st in STATES.items():
             pos, _, ang = tips[v][k]
-            f = e[st]
-            ea = ((ang - f["angle_deg"]) / abs(f["angle_deg"])
-                  if abs(f["angle_deg"]) > 1e-3 else None)     # a straight column
-            tf = np.asarray(f["tip_mm"])
+            # the FEM's time-converged values, as test_accuracy reads them
+            af, tf = e[st]["angle_deg_converged"], np.asarray(e[st]["tip_mm_converged"])
+            ea = (ang - af) / abs(af) if abs(af) > 1e-3 else None     # a straight column
             out[v][st] = (float(ang), ea, float(np.linalg.norm(pos - tf) / np.linalg.norm(tf - X)))
     return out
 

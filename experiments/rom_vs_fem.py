@@ -24,6 +24,13 @@ FEM's reading; ``simulate_rom(..., ramp=True)``). The FEM solves each protocol s
 leaves a time-discretisation error of ~4 % in the tip displacement (the rubbery SMP's
 Maxwell branch relaxes in 15 s and lags the ramp; ``--time-study``: splits 1, 2, 4, 8
 on the 3 mm mesh give angles 0.7065, 0.7091, 0.7130, 0.7147 deg for the 2 x 2 block).
+Four sub-ramps still leave 0.4-0.5 % of the angle after Table 1 and 0.5-1.3 % after
+unloading, first order in the sub-ramp (observed order 1.07-1.18): every reference case
+also runs with 8 and 16 (TIME_SPLITS, on TIME_MESH), and the test reference's
+``angle_deg_converged`` / ``tip_mm_converged`` add Richardson's correction to the
+finest mesh's values (``time_correction``; on the 2 x 2 block it is the same on both
+meshes to 0.01 % of the angle). The ROM needs none: from 24 to 96 sub-steps its angles
+move by < 0.1 %.
 
 Section law alone (no ends): the periodic single column (``periodic_column_fem``),
 relaxed at pH 8 / 360 K, on fine meshes, against the ROM's homogeneous column, and its
@@ -130,6 +137,20 @@ PERIODIC_D = (15.0, 17.0)
 STIFF_TIME_SPLIT = 16
 MESHES = (2.0, 1.5)
 QUICK_MESHES = (4.0, 3.0)
+#: the reference's time-discretisation error: each case's FEM run again with these
+#: sub-ramps per step (the reference has ``--fem-time-split``, 4) on the mesh
+#: TIME_MESH (default its reference mesh); the converged value is Richardson's
+#: 2 A(16) - A(8) (the FEM's backward-Euler Prony step is first order in time; the
+#: observed order is stored with it). Measured on B2x2 (3/gr3): 0.69093 / 0.69271 /
+#: 0.69355 deg after Table 1 and 0.28753 / 0.28943 / 0.29033 unloaded at 4 / 8 / 16
+#: sub-ramps: +0.50 / +1.29 % from 4 to the limit, observed order 1.07 / 1.08.
+TIME_SPLITS = (8, 16)
+#: the costly references (curling column 1 mm: 1000 s at 4 sub-ramps; 1 x 8 / 1 x 4
+#: columns 1.5 mm: 634 / 267 s) take their time correction from their coarser mesh;
+#: TIME_MESH_CHECK: cases whose time study also runs on their coarser mesh, to measure
+#: how much the correction depends on the mesh
+TIME_MESH = {"C1x4d1": "1.5/gr3", "B1x4": 2.0, "B1x8": 2.0}
+TIME_MESH_CHECK = ("B2x2",)
 ROM_SUBSTEPS = 48
 PROTO_NAMES = ("table1", "unload")
 
@@ -573,6 +594,17 @@ def errors(scene, rom, fem, which):
                 tip_err_L=float(np.linalg.norm(t_r - t_f) / scene.length_mm))
 
 
+def converged_errors(scene, rom, entry, which):
+    """``errors``' angle and tip errors against a reference entry's time-converged FEM
+    values, as ``*_conv``."""
+    a_r, t_r = _pick(rom, which)
+    a_f, t_f = entry["angle_deg_converged"], np.asarray(entry["tip_mm_converged"])
+    X = np.array([0.5 * (scene.Lh - 1) * scene.D_mm, 0.0, scene.length_mm])
+    return dict(angle_fem_conv=a_f,
+                angle_err_conv=(a_r - a_f) / abs(a_f) if abs(a_f) > 1e-6 else None,
+                tip_err_conv=float(np.linalg.norm(t_r - t_f) / np.linalg.norm(t_f - X)))
+
+
 def results_path(stem, law=None):
     """experiments/results/<stem>.json of the SMP law ``law`` (default: the run's), with
     a "_<law>" suffix for any law but the default "svk"."""
@@ -653,6 +685,23 @@ def run_fem_cases(args, cache, cases, meshes):
             cache[key] = r
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(cache, indent=1))
+    if args.time_splits and not (args.quick or meshes):
+        for case in cases:
+            sc = make_scene(case)
+            for m in time_meshes(case):
+                if not cache.get(fem_key(case, m), {}).get("converged"):
+                    continue                # no reference there (its base run failed)
+                h, counts = mesh_spec(m)
+                for k in TIME_SPLITS:
+                    key = time_key(case, m, k)
+                    if key in cache and (cache[key].get("converged") or not args.retry_failed):
+                        continue
+                    print(f"FEM {key} ...", flush=True)
+                    r = fem_run(sc, scenes.lock_and_unload(), h, k, record=sys.stdout,
+                                counts=counts)
+                    r["case"] = case
+                    cache[key] = r
+                    path.write_text(json.dumps(cache, indent=1))
     if args.stiffness:
         for case, F in STIFF.items():
             sc = make_scene(case)
@@ -667,6 +716,43 @@ def run_fem_cases(args, cache, cases, meshes):
                     cache[key] = r
                     path.write_text(json.dumps(cache, indent=1))
     return cache
+
+
+def time_key(case, m, k):
+    """Cache key of a case's FEM run on mesh m with k sub-ramps per step."""
+    return fem_key(case, m) + f",ts={k}"
+
+
+def time_meshes(case):
+    """Meshes of a case's time study: TIME_MESH or its reference mesh, plus its coarser
+    mesh for the cases in TIME_MESH_CHECK."""
+    ms = case_meshes(case, None)
+    out = [TIME_MESH.get(case, ms[-1])]
+    if case in TIME_MESH_CHECK and ms[0] not in out:
+        out.append(ms[0])
+    return out
+
+
+def time_correction(cache, case, m, which, base_split=4):
+    """The FEM's time-discretisation correction of a case on mesh m after protocol
+    state ``which``: A(4), A(8), A(16) sub-ramps per step and Richardson's first-order
+    limit 2 A(16) - A(8) (TIME_SPLITS), as corrections to add to the 4-sub-ramp value
+    (angle deg, tip mm) with the observed order log2((A4 - A8) / (A8 - A16)); None
+    when a run is missing or failed."""
+    runs = [cache.get(fem_key(case, m))] + [cache.get(time_key(case, m, k))
+                                             for k in TIME_SPLITS]
+    if not all(r and r.get("converged") for r in runs):
+        return None
+    if runs[0].get("time_split", base_split) != base_split:
+        return None
+    a = [_pick(r, which)[0] for r in runs]
+    t = [_pick(r, which)[1] for r in runs]
+    da, db = a[0] - a[1], a[1] - a[2]
+    order = math.log2(da / db) if da * db > 0 else None
+    return dict(mesh=str(m), splits=[base_split, *TIME_SPLITS], angles_deg=a,
+                tips_mm=[v.tolist() for v in t], order_observed=order,
+                angle_correction_deg=2 * a[2] - a[1] - a[0],
+                tip_correction_mm=(2 * t[2] - t[1] - t[0]).tolist())
 
 
 def stiffness_entry(cache, case, F, meshes, quick):
@@ -724,6 +810,15 @@ def fem_pair(cache, case, meshes, quick):
                      coarse_angle_deg=a2, coarse_tip_mm=t2.tolist(),
                      angle_change_rel=abs(a - a2) / abs(a) if abs(a) > 1e-6 else None,
                      tip_change_rel=float(np.linalg.norm(t - t2) / np.linalg.norm(t - X)))
+        if not (quick or meshes):
+            tcs = [time_correction(cache, case, m, which) for m in time_meshes(case)]
+            if tcs[0] is not None:
+                # the converged full model: the finest mesh corrected for its time steps
+                tc = tcs[0]
+                d.update(time=tc, angle_deg_converged=a + tc["angle_correction_deg"],
+                         tip_mm_converged=(t + np.asarray(tc["tip_correction_mm"])).tolist())
+                if len(tcs) > 1 and tcs[1] is not None:
+                    d["time_on_coarse_mesh"] = tcs[1]
         entries[which] = d
     return sc, fine, fem, entries
 
@@ -740,6 +835,10 @@ def build_tables(cache, cases, meshes, quick=False, laws=("confined", "compliant
         for law in laws:
             r = rom_run(sc, scenes.lock_and_unload(), law)
             entry["rom"][law] = {w: errors(sc, r, fem, w) for w in PROTO_NAMES}
+            for w in PROTO_NAMES:
+                if "angle_deg_converged" in entries[w]:
+                    # against the time-converged FEM (what test_accuracy compares to)
+                    entry["rom"][law][w].update(converged_errors(sc, r, entries[w], w))
             entry["rom"][law]["wall_time_s"] = r["wall_time_s"]
         out["cases"][case] = entry
     out["stiffness"] = []
@@ -780,6 +879,9 @@ def print_tables(tab):
                      if c else " " * 27 + "| ")
             line += (f"{n['angle_rom']:11.4f} {f(n['angle_err'])} {f(n['tip_err'])} "
                      f"{f(n['tip_err_L'])}" if n else "")
+            if n and "angle_err_conv" in n:
+                line += (f" | time-conv. FEM {n['angle_fem_conv']:.4f}: "
+                         f"{f(n['angle_err_conv'])} {f(n['tip_err_conv'])}")
             print(line)
     for st in tab.get("stiffness") or []:
         print(f"stiffness {st['case']} F={st['force_N']} N: FEM S_rub {st['S_rubbery']:.4g} "
@@ -928,6 +1030,8 @@ def main(argv=None):
     ap.add_argument("--fem-only", action="store_true", help="run/cache the FEM cases only")
     ap.add_argument("--no-stiffness", dest="stiffness", action="store_false")
     ap.add_argument("--time-study", action="store_true")
+    ap.add_argument("--no-time-splits", dest="time_splits", action="store_false",
+                    help="skip the reference's time-discretisation runs (TIME_SPLITS)")
     ap.add_argument("--periodic-meshes", nargs="*", type=float, default=None,
                     help="meshes of the periodic (long-column) cell; default 2 1.5 1 "
                          "(quick: 3 2)")

@@ -80,11 +80,32 @@ error by 0.4-2.3 points and moves the unloaded ones by +0.1-1.3. Single columns 
 unchanged, so their FEM compliances, flat in the core size (gel top per unit N* / A_g:
 1.03 / 1.04 / 0.99 mm/MPa) where the bars' grow (1.16 / 1.23 / 1.30), stay unfollowed.
 
+Step size (session 12): the relief modulus above is the condensed gel tangent of the
+wall's hoop restraint at E_eff(T), the modulus the wall bar uses, not the kernel's
+tangent of the step (``_relief_tangents``). The kernel's condensed tangent carries the
+step's algorithmic wall modulus E_inf + sum_b gE_b, which grows as the step shrinks (at
+360 K 86 / 162 / 564 MPa for 300 / 150 / 37.5 s steps, against E_eff 39.6): it made the
+end zones depend on the sub-step count, first order in it (2 x 2 block, error after
+unloading +9.7 / +10.8 / +11.2 % at 24 / 48 / 96 sub-steps, its limit ~+11.7 %). The
+condensed tangent itself moves little with the hoop modulus (1.2 % while swelling at
+360 K, nothing when glassy), but the bars' net compliance c_g - c_w is a difference of
+near-equal terms. The gel's offset is also integrated by the trapezoidal rule over each
+step. The end zones' angles now move by < 0.07 % of the angle from 24 to 96 sub-steps.
+Against the FEM's references, now corrected for their own time steps
+(``experiments/rom_vs_fem.py``, TIME_SPLITS), angle errors after Table 1 / after
+unloading at 24 sub-steps, step tangent -> E_eff: B2x2 +3.4 / +11.0 -> +4.0 / +12.4 %,
+B2x4 +0.5 / -2.4 -> +0.8 / -1.9 %, B2x8 +1.8 / +0.8 -> +1.9 / +1.0 %, xi_t 0.5 +2.7 /
+-3.0 -> +3.1 / -2.5 %, curling column +9.7 / +2.0 -> +10.4 / +3.2 %
+(``python -m experiments.end_zone_variants``, its docstring table): the stiffer hoop
+scored better, but it is not a modulus of the process (an hour-long ramp at 360 K,
+where the wall relaxes in 15 s).
+
 BETA_TOP and BETA_BASE are the two constants of this model, fitted to the FEM's single
 columns (bending_block(1, Lv) with Lv = 2, 4, 8: 16 mm cores in 20 mm frames, validation
-gel Nv 0.1, liu SMP; tip z after Table 1 and after unloading, 1.5 mm mesh): with
-(6.0, 0.2) all six are within 1.1 % of the FEM's tip displacement
-(``python -m experiments.end_zone_fit``). The gel-top minus
+gel Nv 0.1, liu SMP; tip z after Table 1 and after unloading, 1.5 mm mesh, corrected
+for the FEM's time steps since session 12): with (6.0, 0.2) all six are within 1.7 % of
+the FEM's tip displacement (``python -m experiments.end_zone_fit``; the grid's next best,
+(6, 0.1), 1.9 %). The gel-top minus
 wall-top split they imply is too large: 1 x 4 column 3.04 / 0.60 mm after Table 1 /
 unloaded against the FEM's 2.58 / 0.22, and no (BETA_TOP, BETA_BASE) fits it (a scan
 over 4-10 x 0-0.4: at BETA_TOP 10 the unloaded split is still 0.47 mm, with the pH 8
@@ -179,7 +200,8 @@ import warnings
 import numpy as np
 
 from ..materials import _smp_kernels as _smpk
-from ._cell_law import lateral_stretch
+from . import _planar, _section
+from ._cell_law import gel_cell_point, lateral_stretch
 from ._wall_law import LAWS, fibre_many, tau_many
 from .gel_tables import confined_stress
 
@@ -241,6 +263,7 @@ class EndZones:
         self.dg = np.zeros(Lh)        # top: gel / wall offsets along the tip tangent
         self.dw = np.zeros(Lh)
         self.ub = np.zeros(Lh)        # base: extra elongation per column
+        self.cg = np.full(Lh, np.nan)  # top: the gel's relief compliance at the last step
         nb = len(model.smp.prony_E_MPa)
         self.hw = np.zeros((Lh, nb))  # Prony state of the top wall offsets
         self.hb = np.zeros((Lh, nb))  # and of the base offsets
@@ -283,12 +306,13 @@ class EndZones:
         lam03 = gp[0] ** 3
         nu = self._smp.nu
         pH = m.gel_effective_pH()[0]
+        Pc = self._relief_tangents(Eeff)
         out = []
         for c in self.cols[k]["per"]:
             gi = c["gel"]
             wg = s.pt_wg[gi]
             Ng = (wg * cq[gi, 4]).sum()
-            EAg = (wg * cq[gi, 5]).sum()
+            EAg = (wg * Pc[gi]).sum()
             lam = np.ascontiguousarray(cq[gi, 2])
             tau = np.empty_like(lam)
             tau_many(lam, nu, self._law, tau)
@@ -297,6 +321,40 @@ class EndZones:
             sc_, _, _ = confined_stress(lam, pH[s.pt_cell[gi]], m.scene.gel, m.scene.ref_pH)
             Nconf = (wg * sc_).sum()
             out.append((Ng, EAg, kw * c["Aw"], Geff, Nconf, int(s.cell_zone[s.pt_cell[gi[0]]])))
+        return out
+
+    def _relief_tangents(self, Eeff):
+        """Per point of copy 0: the gel's condensed tangent (MPa) with its wall's hoop
+        restraint at E_eff(T) (module doc, "Relief modulus"), not the step's algorithmic
+        modulus E_inf + sum_b gE_b that the kernel's Newton uses: that one grows as the
+        step shrinks (at 360 K 162 MPa for 150 s steps, 564 MPa for 37.5 s), which made
+        the end zones depend on the sub-step count. Wall and gel-free points: 0."""
+        m, s = self.m, self.m.sec
+        cq, cqh = m._cq[0], m._cqh[0]
+        out = np.zeros(s.n_pts)
+        nc = m.n_cells
+        gi0, gw, gxH = np.zeros(nc, np.int64), np.zeros((nc, 4)), np.zeros(nc)
+        _section.cell_gel_weights(np.ascontiguousarray(m.gel_effective_pH()[0]), m.gp,
+                                  m.PI.shape[0], gi0, gw, gxH)
+        use_table = m.opts[_planar.OP_TABLE] != 0.0
+        Einf, nu, nb = self._smp.E_inf_MPa, self._smp.nu, m.nb
+        for k in (0, 1):
+            for col in self.cols[k]["per"]:
+                gi = col["gel"]
+                if len(gi) == 0:
+                    continue
+                p = int(gi[0])          # a core's gel points share one lateral state
+                c, z = s.pt_cell[p], s.cell_zone[s.pt_cell[p]]
+                k11, gam = m.pt_cc[p, 0], cq[p, 0]
+                # the same hoop stress Q = k11 (E_inf gam + sum_b h_b), split as
+                # Q = E_eff k11 gam + C0 (so the lateral solve stays where it is)
+                C0 = k11 * (cqh[p, :nb].sum() + (Einf - Eeff[z]) * gam)
+                r = gel_cell_point(cq[p, 2], cq[p, 1], k11, m.pt_cc[p, 1], m.pt_cc[p, 2],
+                                   m.pt_cc[p, 3], Eeff[z], C0, m.gp, gi0[c], gw[c, 0],
+                                   gw[c, 1], gw[c, 2], gw[c, 3], m.PI, m.PIv, use_table,
+                                   gxH[c], nu, self._law,
+                                   np.ascontiguousarray(m.pt_cc[p, 13:20]))
+                out[gi] = r[4] if r[0] else cq[gi, 5]
         return out
 
     def update(self, dt, T_zone):
@@ -321,8 +379,12 @@ class EndZones:
                 continue
             cg, f = rel
             z = top[i][5]
-            # gel (elastic, nonlinear): incremental with its tangent
-            self.dg[i] += dN[i] * cg
+            # gel (elastic, nonlinear): incremental with its tangent, by the trapezoidal
+            # rule over the step (the step's end tangent alone is first order in the step:
+            # 0.5 % of the 2 x 2 block's unloaded angle from 24 to 96 sub-steps)
+            cg0 = self.cg[i] if np.isfinite(self.cg[i]) else cg
+            self.dg[i] += dN[i] * 0.5 * (cg0 + cg)
+            self.cg[i] = cg
             # wall (viscoelastic): the end-zone "stress" -N* f / A_w through the Prony law
             sig = -Nstar[i] * f / self.cols[0]["per"][i]["Aw"]
             self.dw[i], self.hw[i] = self._prony_strain(sig, self.dw[i], self.hw[i],

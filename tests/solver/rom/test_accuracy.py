@@ -8,6 +8,10 @@ glassy / rubbery and the long-column (periodic) strain. The ROM (``simulate_rom`
 compliant section law, ``end_zones=True`` to measure the tip as the FEM does) runs the
 same protocol read as the FEM reads it (ramps, ``ramp=True``).
 
+The FEM's values are its finest mesh's corrected for its time steps (``angle_deg_converged``,
+``tip_mm_converged``: Richardson's limit of 4 / 8 / 16 sub-ramps per protocol step,
+``rom_vs_fem.time_correction``; +0.5 % after Table 1 and +1.3 % unloaded on the 2 x 2
+block), the ROM's need none (its answers move by < 0.1 % from 24 to 96 sub-steps).
 Targets: bending angle within 3 % (relative), tip position within 3 % of the FEM's tip
 displacement, stiffness ratio within 5 %. A target the ROM does not reach yet is an
 ``xfail(strict=True)`` with the measured error in its reason: it fails loudly once
@@ -41,19 +45,24 @@ ROM_SUBSTEPS = 24
 #: low); the misses are the free top, where the FEM's angle is the least-squares plane of
 #: the whole face, gel bulge included. The 2 x 2 block is all end zone: after unloading
 #: its face (0.29 deg) is what is left of a 0.40 deg drop, which the ROM's shear-lag end
-#: zones (solver/rom/end_zones.py) overstate as they do on every block (B2x4: -0.430
+#: zones (solver/rom/end_zones.py) overstate as they do on every block (B2x4: -0.427
 #: against -0.394 deg, experiments/end_zone_linear3d.py), and no reduced variant tried
 #: fixes that drop without breaking Table 1 (experiments/end_zone_variants.py). On the
 #: curling column the face is the gel-over-wall step seen across the frustum's offset
-#: core, which the end zones overstate. The xi_t = 0.5 block sits at the edge (+3.2 /
-#: -3.0 %). Stiffness: theta is the frame's rotation (the FEM's wall-only top plane,
+#: core, which the end zones overstate. The xi_t = 0.5 block after Table 1 and the
+#: curling column and the 2 x 2 block's tip after unloading sit at the edge. Session 12
+#: made the end zones independent of the sub-step count (their relief modulus at the
+#: wall's E_eff, not the step's algorithmic one) and the references time-converged; the
+#: step's modulus at 24 sub-steps would leave three of these six (variant step-tangent).
+#: Stiffness: theta is the frame's rotation (the FEM's wall-only top plane,
 #: mesh-converged to 0.4 %; the whole face's is not, experiments/rom_vs_fem.py, STIFF).
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
-    ("B2x2", "table1", "angle"): 0.039,
-    ("B2x2", "unload", "angle"): 0.097,
-    ("B2x4t05", "table1", "angle"): 0.032,
-    ("B2x4t05", "unload", "angle"): 0.030,
-    ("C1x4d1", "table1", "angle"): 0.101,
+    ("B2x2", "table1", "angle"): 0.040,
+    ("B2x2", "unload", "angle"): 0.124,
+    ("B2x2", "unload", "tip"): 0.032,
+    ("B2x4t05", "table1", "angle"): 0.031,
+    ("C1x4d1", "table1", "angle"): 0.104,
+    ("C1x4d1", "unload", "angle"): 0.032,
 }
 
 
@@ -106,12 +115,13 @@ def test_rom_matches_fem(case, proto, qty):
     sc, h = rom_history(case)
     i = 6 if proto == "table1" else 7
     fem = REF["cases"][case][proto]
+    assert "angle_deg_converged" in fem, f"{case} {proto}: no time-converged FEM value: {REGEN}"
     if qty == "angle":
-        a_r, a_f = float(h["bending_angle_deg"][i]), fem["angle_deg"]
+        a_r, a_f = float(h["bending_angle_deg"][i]), fem["angle_deg_converged"]
         err = abs(a_r - a_f) / abs(a_f)
         assert err < ANGLE_TOL, f"angle ROM {a_r:.4f} FEM {a_f:.4f} deg: {100 * err:.2f} %"
     else:
-        t_r, t_f = np.asarray(h["tip_position_mm"][i]), np.asarray(fem["tip_mm"])
+        t_r, t_f = np.asarray(h["tip_position_mm"][i]), np.asarray(fem["tip_mm_converged"])
         X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
         err = np.linalg.norm(t_r - t_f) / np.linalg.norm(t_f - X)
         assert err < TIP_TOL, f"tip ROM {t_r} FEM {t_f}: {100 * err:.2f} % of the displacement"
