@@ -898,7 +898,8 @@ def print_tables(tab):
 
 def interior_corrected(tab, cache):
     """Estimate (not a test reference): each two-column bending case's ROM error
-    against its FEM reference with the lower Lv - 1 layers' share of the reference angle
+    against its FEM reference (time-converged where it has that) with the lower Lv - 1
+    layers' share of the reference angle
     corrected by the long block's interior mesh error, from the reference's mesh to the
     finest run of the cyclic layer (``cyclic_interior``, 2 x 16) or else of the guarded
     block (``long2x16g@...``); the same correction (the locked rod's) after unloading.
@@ -922,7 +923,9 @@ def interior_corrected(tab, cache):
         d = t1 * (spec["Lv"] - 1) / spec["Lv"] * (fine / g[h] - 1.0)
         row = {"correction_deg": d, "to_mesh_mm": min(g)}
         for w in PROTO_NAMES:
-            a_f, a_r = e["fem"][w]["angle_deg"], e["rom"]["compliant"][w]["angle_rom"]
+            # on top of the time correction where the reference has it
+            a_f = e["fem"][w].get("angle_deg_converged", e["fem"][w]["angle_deg"])
+            a_r = e["rom"]["compliant"][w]["angle_rom"]
             row[w] = {"err": a_r / a_f - 1.0, "err_corrected": a_r / (a_f + d) - 1.0}
         out[case] = row
     return out
