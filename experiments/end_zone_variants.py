@@ -100,14 +100,15 @@ class ColumnTangent(EndZones):
 
 
 class StepTangent(EndZones):
-    def _relief_tangents(self, Eeff):
+    def _relief_tangents(self, Eeff, k=None):
         return self.m._cq[0][:, 5].copy()       # the kernel's, at the step's Et
 
 
 class InstantHoop(EndZones):
-    def _relief_tangents(self, Eeff):
+    def _relief_tangents(self, Eeff, k=None):
         p = self._smp                           # the unrelaxed wall, at every T
-        return super()._relief_tangents(np.full_like(Eeff, p.E_inf_MPa + sum(p.prony_E_MPa)))
+        return super()._relief_tangents(np.full_like(Eeff, p.E_inf_MPa + sum(p.prony_E_MPa)),
+                                        k)
 
 
 class StepModulus(EndZones):

@@ -80,17 +80,19 @@ error by 0.4-2.3 points and moves the unloaded ones by +0.1-1.3. Single columns 
 unchanged, so their FEM compliances, flat in the core size (gel top per unit N* / A_g:
 1.03 / 1.04 / 0.99 mm/MPa) where the bars' grow (1.16 / 1.23 / 1.30), stay unfollowed.
 
-Step size (session 12): the relief modulus above is the condensed gel tangent of the
-wall's hoop restraint at E_eff(T), the modulus the wall bar uses, not the kernel's
-tangent of the step (``_relief_tangents``). The kernel's condensed tangent carries the
-step's algorithmic wall modulus E_inf + sum_b gE_b, which grows as the step shrinks (at
+Step size (session 12): the relief modulus above (and the base's gel tangent) is the
+condensed gel tangent of the wall's hoop restraint at E_eff(T), the modulus the wall bar
+uses, not the kernel's tangent of the step (``_relief_tangents``). The kernel's
+condensed tangent carries the step's algorithmic wall modulus E_inf + sum_b gE_b, which grows as the step shrinks (at
 360 K 86 / 162 / 564 MPa for 300 / 150 / 37.5 s steps, against E_eff 39.6): it made the
 end zones depend on the sub-step count, first order in it (2 x 2 block, error after
 unloading +9.7 / +10.8 / +11.2 % at 24 / 48 / 96 sub-steps, its limit ~+11.7 %). The
 condensed tangent itself moves little with the hoop modulus (1.2 % while swelling at
 360 K, nothing when glassy), but the bars' net compliance c_g - c_w is a difference of
 near-equal terms. The gel's offset is also integrated by the trapezoidal rule over each
-step. The end zones' angles now move by < 0.07 % of the angle from 24 to 96 sub-steps.
+step (with the step's end tangent alone the 2 x 2 block's unloaded face is 0.3198 /
+0.3256 deg at 24 / 96 sub-steps, with the rule 0.3274 / 0.3276). The end zones' angles
+now move by < 0.07 % of the angle from 24 to 96 sub-steps.
 Against the FEM's references, now corrected for their own time steps
 (``experiments/rom_vs_fem.py``, TIME_SPLITS), angle errors after Table 1 / after
 unloading at 24 sub-steps, step tangent -> E_eff: B2x2 +3.4 / +11.0 -> +4.0 / +12.4 %,
@@ -306,7 +308,7 @@ class EndZones:
         lam03 = gp[0] ** 3
         nu = self._smp.nu
         pH = m.gel_effective_pH()[0]
-        Pc = self._relief_tangents(Eeff)
+        Pc = self._relief_tangents(Eeff, k)
         out = []
         for c in self.cols[k]["per"]:
             gi = c["gel"]
@@ -323,12 +325,13 @@ class EndZones:
             out.append((Ng, EAg, kw * c["Aw"], Geff, Nconf, int(s.cell_zone[s.pt_cell[gi[0]]])))
         return out
 
-    def _relief_tangents(self, Eeff):
+    def _relief_tangents(self, Eeff, k=None):
         """Per point of copy 0: the gel's condensed tangent (MPa) with its wall's hoop
-        restraint at E_eff(T) (module doc, "Relief modulus"), not the step's algorithmic
-        modulus E_inf + sum_b gE_b that the kernel's Newton uses: that one grows as the
-        step shrinks (at 360 K 162 MPa for 150 s steps, 564 MPa for 37.5 s), which made
-        the end zones depend on the sub-step count. Wall and gel-free points: 0."""
+        restraint at Eeff (per zone; E_eff(T) in the model, module doc, "Step size"), not
+        the step's algorithmic modulus E_inf + sum_b gE_b that the kernel's Newton uses:
+        that one grows as the step shrinks (at 360 K 162 MPa for 150 s steps, 564 MPa for
+        37.5 s), which made the end zones depend on the sub-step count. At the gel
+        points of end element k (0 top, 1 base; None: both), 0 elsewhere."""
         m, s = self.m, self.m.sec
         cq, cqh = m._cq[0], m._cqh[0]
         out = np.zeros(s.n_pts)
@@ -338,8 +341,8 @@ class EndZones:
                                   m.PI.shape[0], gi0, gw, gxH)
         use_table = m.opts[_planar.OP_TABLE] != 0.0
         Einf, nu, nb = self._smp.E_inf_MPa, self._smp.nu, m.nb
-        for k in (0, 1):
-            for col in self.cols[k]["per"]:
+        for kk in ((0, 1) if k is None else (k,)):
+            for col in self.cols[kk]["per"]:
                 gi = col["gel"]
                 if len(gi) == 0:
                     continue
@@ -380,8 +383,8 @@ class EndZones:
             cg, f = rel
             z = top[i][5]
             # gel (elastic, nonlinear): incremental with its tangent, by the trapezoidal
-            # rule over the step (the step's end tangent alone is first order in the step:
-            # 0.5 % of the 2 x 2 block's unloaded angle from 24 to 96 sub-steps)
+            # rule over the step (the end tangent alone is first order in the step: 1.8 %
+            # of the 2 x 2 block's unloaded angle from 24 to 96 sub-steps; module doc)
             cg0 = self.cg[i] if np.isfinite(self.cg[i]) else cg
             self.dg[i] += dN[i] * 0.5 * (cg0 + cg)
             self.cg[i] = cg
