@@ -48,7 +48,10 @@ def case_scenes(quick: bool):
 #: reading of a protocol step)
 ROM_OPTS = dict(end_zones=True, ramp=True, time_substeps=24)
 #: FEM increments per protocol step: one implicit step per 1 h ramp leaves ~4 % in the tip
-#: displacement (the rubbery SMP relaxes in 15 s and lags the ramp; rom_vs_fem --time-study)
+#: displacement (the rubbery SMP relaxes in 15 s and lags the ramp; rom_vs_fem --time-study);
+#: 4 still leave 0.4-0.5 % of the angle after Table 1 (rom_vs_fem's TIME_SPLITS), common
+#: to every FEM row here, so the ladder measures the mesh; the ROM's errors against the
+#: time-converged reference are test_accuracy's (rom_vs_fem prints them)
 FEM_SUBSTEPS = 4
 
 

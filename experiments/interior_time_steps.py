@@ -6,9 +6,19 @@ Run:  python -m experiments.interior_time_steps [--mesh 1.5] [--out FILE.json]
 The ROM's interior tests (``tests/solver/rom/test_accuracy.py``, ``_rom_interior``)
 compare both models at 4 steps per ramp, the FEM reference's own reading. Both integrate
 the SMP's Prony law with first-order steps, so the comparison is fair if their time
-errors agree. Measured (1.5 mm, Table 1's actuation, deg/layer, 4 steps -> limit): 2 x 16
-block ROM +0.62 %, FEM +0.58 % (Richardson from 8 / 16); curling column ROM +0.73 %, FEM
-+0.64 %: the same to 0.1 %. ~10 min (the FEM's 16-step run of the 2 x 16 layer is 4 min).
+errors agree. Measured (1.5 mm, deg/layer, 4 steps -> limit; FEM Richardson from 8 / 16,
+ROM at 64):
+
+* after Table 1's actuation: 2 x 16 block ROM +0.62 %, FEM +0.58 %; curling column ROM
+  +0.73 %, FEM +0.64 %: the same to 0.1 %, so the actuated interiors compare fairly at 4;
+* after locking and unloading they do not: 2 x 16 ROM +0.90 %, FEM +0.40 %; curling ROM
+  +1.05 %, FEM +0.51 %. The unloaded / actuated ratio, 1.0 for a perfect lock, is
+  0.9980 / 0.9967 (ROM / FEM, 2 x 16) and 0.9972 / 0.9970 (curling) at 4 steps, but
+  1.0007 / 0.9949 and 1.0003 / 0.9957 converged in time: the FEM's interior gives back
+  ~0.5 % of its rotation on unloading, the ROM's none (the interior lock test's 0.5 %
+  holds at 4 steps only).
+
+~7 min (the FEM's 16-step run of the 2 x 16 layer is 4 min).
 """
 from __future__ import annotations
 

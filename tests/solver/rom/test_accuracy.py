@@ -367,7 +367,10 @@ def test_interior_locks_and_unloads_like_the_fem(case):
     (pH 8, 295 K) and after unloading to pH 2 at 295 K, over the rotation after the
     actuation, ROM against the FEM's cyclic layer (``lock_and_unload``, finest mesh):
     within 0.5 % (a lost lock would drop the unloaded ratio toward 0; measured FEM /
-    ROM at 2 mm: 2 x 16 1.0046 / 1.0040 and 0.9967 / 0.9978)."""
+    ROM at 2 mm: 2 x 16 1.0046 / 1.0040 and 0.9967 / 0.9978). Both at the FEM's 4 steps
+    per ramp: converged in time the unloaded ratios are FEM 0.9949 / ROM 1.0007 (2 x 16)
+    and 0.9957 / 1.0003 (curling), 0.5-0.6 % apart (the FEM's interior gives back ~0.5 %
+    on unloading, the ROM's nothing; experiments/interior_time_steps.py)."""
     _, runs, _ = _cyclic_ref("svk", case)
     unl = (REF.get("cyclic_interior") or {}).get(case, {}).get("unload_runs")
     assert unl, f"no lock_and_unload cyclic runs of {case} in {REF_PATH}"
