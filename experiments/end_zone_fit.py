@@ -5,12 +5,14 @@ Run:  python -m experiments.end_zone_fit [--smp-law svk|neo_hookean] [--out FILE
 ``solver.rom.end_zones`` has two constants, fitted to the tip z of the single columns
 bending_block(1, Lv), Lv = 2, 4, 8 (16 mm cores, validation gel + liu SMP), after
 Table 1 and after unloading, against the FEM's finest runs in ``rom_vs_fem``'s cache of
-the law (run ``python -m experiments.rom_vs_fem [--smp-law ...]`` first). One ROM run per
-column (24 sub-steps, the accuracy tests' reading) drives one ``EndZones`` per constant
-pair (they are post-processing; ``simulate_rom``'s ``on_substep``), so the whole grid
-costs three runs. Prints each pair's
-six tip errors (% of the FEM's tip displacement) and the best pair by the largest.
-Measured: svk (6, 0.2) puts all six within 1.1 % (the module's constants); neo_hookean
+the law (run ``python -m experiments.rom_vs_fem [--smp-law ...]`` first), corrected for
+their time steps where the cache has the time study (``rom_vs_fem.time_correction``;
+svk). One ROM run per column (24 sub-steps, the accuracy tests' reading) drives one
+``EndZones`` per constant pair (they are post-processing; ``simulate_rom``'s
+``on_substep``), so the whole grid costs three runs. Prints each pair's six tip errors
+(% of the FEM's tip displacement) and the best pair by the largest. Measured: svk
+(6, 0.2) puts all six within 1.7 % of the time-corrected tips (the module's constants;
+1.1 % against the uncorrected ones, session 11; next best (6, 0.1), 1.9 %); neo_hookean
 has no pair within 3 % (best (4, 0) with 8.5 %: the 1 x 2 column's tips stay >= 4.5 %
 off whatever the pair). ~10 s.
 """

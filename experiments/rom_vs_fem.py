@@ -135,6 +135,9 @@ PERIODIC_D = (15.0, 17.0)
 #: the 4 increments of the actuation runs under-resolve it (measured on B1x8 at 2 mm,
 #: force held after the first increment: S_rub 3928 / 3716 / 3668 N mm with 4 / 16 / 48)
 STIFF_TIME_SPLIT = 16
+#: ... and its time-discretisation error: the finest stiffness mesh again with these
+#: (Richardson's 2 theta(64) - theta(32), as TIME_SPLITS)
+STIFF_TIME_SPLITS = (32, 64)
 MESHES = (2.0, 1.5)
 QUICK_MESHES = (4.0, 3.0)
 #: the reference's time-discretisation error: each case's FEM run again with these
@@ -685,7 +688,7 @@ def run_fem_cases(args, cache, cases, meshes):
             cache[key] = r
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(cache, indent=1))
-    if args.time_splits and not (args.quick or meshes):
+    if args.time_splits and SMP_LAW == "svk" and not (args.quick or meshes):
         for case in cases:
             sc = make_scene(case)
             for m in time_meshes(case):
@@ -715,6 +718,17 @@ def run_fem_cases(args, cache, cases, meshes):
                                 record=sys.stdout)
                     cache[key] = r
                     path.write_text(json.dumps(cache, indent=1))
+            if args.time_splits and SMP_LAW == "svk" and not (args.quick or meshes):
+                h = min(STIFF_MESHES)
+                for T in (360.0, 295.0):
+                    for k in STIFF_TIME_SPLITS:
+                        key = f"stiff:{case}@{h:g}@{T:g},ts={k}"
+                        if key in cache and cache[key].get("converged"):
+                            continue
+                        print(f"FEM {key} ...", flush=True)
+                        cache[key] = fem_run(sc, stiffness_protocol(T, F), h, k,
+                                             record=sys.stdout)
+                        path.write_text(json.dumps(cache, indent=1))
     return cache
 
 
@@ -775,6 +789,23 @@ def stiffness_entry(cache, case, F, meshes, quick):
             Sg = stiffness_from(cache[kg], sc, F, measure)
             st.update({f"{pre}{m}S_rubbery": Sr, f"{pre}{m}S_glassy": Sg,
                        f"{pre}{m}ratio": Sg / Sr})
+    if not (quick or meshes):
+        # the frame's rotation corrected for the time steps (STIFF_TIME_SPLITS)
+        S, orders = {}, {}
+        for T, nm in ((360.0, "S_rubbery"), (295.0, "S_glassy")):
+            runs = [cache.get(f"stiff:{case}@{fine:g}@{T:g}")] + [
+                cache.get(f"stiff:{case}@{fine:g}@{T:g},ts={k}") for k in STIFF_TIME_SPLITS]
+            if not all(r and r.get("converged") for r in runs):
+                break
+            th = [r["steps"][0]["wall_top_angle_deg"] for r in runs]
+            d1, d2 = th[0] - th[1], th[1] - th[2]
+            orders[nm] = math.log2(d1 / d2) if d1 * d2 > 0 else None
+            S[nm] = F * sc.length_mm / math.radians(2 * th[2] - th[1])
+            st[f"{nm}_time_splits"] = dict(splits=[STIFF_TIME_SPLIT, *STIFF_TIME_SPLITS],
+                                           theta_deg=th, order_observed=orders[nm])
+        else:
+            st.update(S_rubbery_converged=S["S_rubbery"], S_glassy_converged=S["S_glassy"],
+                      ratio_converged=S["S_glassy"] / S["S_rubbery"])
     for m in ("", "face_"):
         if f"coarse_{m}ratio" in st:
             st[f"{m}ratio_change_rel"] = (abs(st[f"coarse_{m}ratio"] - st[f"{m}ratio"])
@@ -855,6 +886,8 @@ def build_tables(cache, cases, meshes, quick=False, laws=("confined", "compliant
                 S[nm] = F * sc.length_mm / math.radians(r["steps"][0]["angle_deg"])
             S["ratio"] = S["S_glassy"] / S["S_rubbery"]
             S["ratio_err"] = abs(S["ratio"] - st["ratio"]) / st["ratio"]
+            if "ratio_converged" in st:
+                S["ratio_err_conv"] = (S["ratio"] - st["ratio_converged"]) / st["ratio_converged"]
             S["S_rubbery_err"] = abs(S["S_rubbery"] - st["S_rubbery"]) / st["S_rubbery"]
             S["S_glassy_err"] = abs(S["S_glassy"] - st["S_glassy"]) / st["S_glassy"]
             S["face_ratio_err"] = abs(S["ratio"] - st["face_ratio"]) / st["face_ratio"]
@@ -888,12 +921,17 @@ def print_tables(tab):
               f"S_glass {st['S_glassy']:.4g} N mm^2 ratio {st['ratio']:.2f} "
               f"(mesh change {f(st.get('ratio_change_rel'))} %; frame rotation); whole "
               f"face: S_rub {st['face_S_rubbery']:.4g} S_glass {st['face_S_glassy']:.4g} "
-              f"ratio {st['face_ratio']:.2f} (mesh change {f(st.get('face_ratio_change_rel'))} %)")
+              f"ratio {st['face_ratio']:.2f} (mesh change {f(st.get('face_ratio_change_rel'))} %)"
+              + (f"; time-converged frame: S_rub {st['S_rubbery_converged']:.4g} S_glass "
+                 f"{st['S_glassy_converged']:.4g} ratio {st['ratio_converged']:.2f}"
+                 if "ratio_converged" in st else ""))
         for law, S in st["rom"].items():
             print(f"  ROM {law:9s}: S_rub {S['S_rubbery']:.4g} ({f(S['S_rubbery_err'])} %) "
                   f"S_glass {S['S_glassy']:.4g} ({f(S['S_glassy_err'])} %) ratio "
                   f"{S['ratio']:.2f} ({f(S['ratio_err'])} %; against the face's "
-                  f"{f(S['face_ratio_err'])} %)")
+                  f"{f(S['face_ratio_err'])} %"
+                  + (f"; time-converged {f(S['ratio_err_conv'])} %" if "ratio_err_conv" in S
+                     else "") + ")")
 
 
 def interior_corrected(tab, cache):
@@ -1034,7 +1072,9 @@ def main(argv=None):
     ap.add_argument("--no-stiffness", dest="stiffness", action="store_false")
     ap.add_argument("--time-study", action="store_true")
     ap.add_argument("--no-time-splits", dest="time_splits", action="store_false",
-                    help="skip the reference's time-discretisation runs (TIME_SPLITS)")
+                    help="skip the reference's time-discretisation runs (TIME_SPLITS, "
+                         "STIFF_TIME_SPLITS; svk only: the neo-Hookean tables are not "
+                         "time-corrected)")
     ap.add_argument("--periodic-meshes", nargs="*", type=float, default=None,
                     help="meshes of the periodic (long-column) cell; default 2 1.5 1 "
                          "(quick: 3 2)")

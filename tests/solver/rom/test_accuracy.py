@@ -11,7 +11,8 @@ same protocol read as the FEM reads it (ramps, ``ramp=True``).
 The FEM's values are its finest mesh's corrected for its time steps (``angle_deg_converged``,
 ``tip_mm_converged``: Richardson's limit of 4 / 8 / 16 sub-ramps per protocol step,
 ``rom_vs_fem.time_correction``; +0.5 % after Table 1 and +1.3 % unloaded on the 2 x 2
-block), the ROM's need none (its answers move by < 0.1 % from 24 to 96 sub-steps).
+block; the stiffness ratio likewise from 16 / 32 / 64 increments of its force ramp), the
+ROM's need none (its answers move by < 0.1 % from 24 to 96 sub-steps).
 Targets: bending angle within 3 % (relative), tip position within 3 % of the FEM's tip
 displacement, stiffness ratio within 5 %. A target the ROM does not reach yet is an
 ``xfail(strict=True)`` with the measured error in its reason: it fails loudly once
@@ -154,9 +155,11 @@ def _stiff_params():
 def test_bending_stiffness_ratio_glassy_over_rubbery(st):
     """S = F L / theta (Eq. 20, beta = 90 deg) at pH 2, 295 K over 360 K; the FEM's
     theta is the rotation of the frame (its wall-only top plane, see KNOWN_MISSES)."""
+    assert "ratio_converged" in st, f"{st['case']}: no time-converged FEM stiffness: {REGEN}"
+    ref = st["ratio_converged"]          # corrected for the FEM's time steps, as above
     ratio = _stiffness(295.0, st) / _stiffness(360.0, st)
-    err = abs(ratio - st["ratio"]) / st["ratio"]
-    assert err < STIFF_TOL, (f"S_glassy / S_rubbery ROM {ratio:.2f} FEM {st['ratio']:.2f}: "
+    err = abs(ratio - ref) / ref
+    assert err < STIFF_TOL, (f"S_glassy / S_rubbery ROM {ratio:.2f} FEM {ref:.2f}: "
                              f"{100 * err:.2f} %")
 
 
