@@ -78,7 +78,7 @@ after unloading (24 sub-steps): B2x2 +8.3 / +9.3 -> +3.9 / +9.7 %, B2x4 +3.3 / -
 before); with the neo-Hookean SMP law the same change lowers every block's Table 1
 error by 0.4-2.3 points and moves the unloaded ones by +0.1-1.3. Single columns are
 unchanged, so their FEM compliances, flat in the core size (gel top per unit N* / A_g:
-1.03 / 1.04 / 0.99 mm/MPa) where the bars' grow (1.16 / 1.23 / 1.30), stay unfollowed.
+1.03 / 1.04 / 0.99 mm/MPa) where the bars' grow (1.18 / 1.25 / 1.33), stay unfollowed.
 
 Step size (session 12): the relief modulus above (and the base's gel tangent) is the
 condensed gel tangent of the wall's hoop restraint at E_eff(T), the modulus the wall bar
@@ -126,10 +126,11 @@ What the bars miss, measured region by region (``experiments/end_zone_regions.py
 FEM's gel-region and wall-region mean top z per column against the ROM's rod plane;
 offsets x area / N* as compliances): after Table 1 (rubbery wall) the FEM's compliances
 do not grow with the core (gel 1.03 / 1.04 / 0.99, wall 0.87 / 0.85 / 0.83 for 15 / 16 /
-17 mm cores) while the bars' grow with its radius (1.16 / 1.23 / 1.30 and 0.97 / 1.02 /
-1.06): the relief length is the cell's, not the core's. On unloading (glassy wall) the
-gel's sink compliance scales with the core in both (FEM 1.41 / 1.56 / 1.71, ROM 1.50 /
-1.62 / 1.75). The block figures that follow are session 9's, with the rod plane read
+17 mm cores) while the bars' grow with its radius (1.18 / 1.25 / 1.33 and 0.96 / 1.01 /
+1.05 since session 12, 1.16 / 1.23 / 1.30 and 0.97 / 1.02 / 1.06 before): the relief
+length is the cell's, not the core's. On unloading (glassy wall) the gel's sink
+compliance scales with the core in both (FEM 1.41 / 1.56 / 1.71, ROM 1.48 / 1.61 /
+1.74; before 1.50 / 1.62 / 1.75). The block figures that follow are session 9's, with the rod plane read
 at each region's deformed x (before, at the columns' reference x i D, the rod's tilt
 times the frame's lateral spread, ~0.045 mm per column on the 2 x 4 block, had entered
 the offsets and doubled the pattern term below). On the 2 x 4 block after Table 1 the
