@@ -214,7 +214,7 @@ def score(ref, case, variants):
         raise ValueError(f"reference SMP {ref['smp']!r} is not rom_vs_fem's {R.SMP!r}")
     sc = R.make_scene(e["spec"])
     tips = end_zone_tips(sc, {v: VARIANTS[v] for v in variants})
-    X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
+    X = R.tip_origin(sc)
     out = {}
     for v in variants:
         out[v] = {}

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from experiments.cyclic_interior import case_scene, cyclic_interior
+from experiments.rom_vs_fem import richardson
 from solver.rom import RomModel
 
 CASES = ("2x16", "C1x16")
@@ -59,11 +60,6 @@ def rom_interior(sc, split, e=4):
     return out
 
 
-def limit(a8, a16):
-    """Richardson's first-order limit from 8 and 16 steps."""
-    return 2.0 * a16 - a8
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mesh", default="1.5")
@@ -81,7 +77,7 @@ def main(argv=None):
         rom = {k: rom_interior(case_scene(case, Lv=16), k) for k in ROM_SPLITS}
         row = {"fem": fem, "rom": rom}
         for state in ("actuated", "unloaded"):
-            f_lim = limit(fem[8][state], fem[16][state])
+            f_lim = richardson(*(fem[k][state] for k in FEM_SPLITS))[0]
             row[f"{state}_fem_to_limit"] = f_lim / fem[4][state] - 1.0
             row[f"{state}_rom_to_64"] = rom[64][state] / rom[4][state] - 1.0
             print(f"{case:6s} {state:9s} FEM " + " / ".join(f"{fem[k][state]:.6f}"

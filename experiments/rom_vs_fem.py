@@ -583,13 +583,16 @@ def _pick(run, which):
     return s["angle_deg"], np.asarray(s["tip_mm"])
 
 
+def tip_origin(scene):
+    """The undeformed tip (the top face's centre, mm): the origin of the tip displacement
+    that tip errors are relative to."""
+    return np.array([0.5 * (scene.Lh - 1) * scene.D_mm, 0.0, scene.length_mm])
+
+
 def errors(scene, rom, fem, which):
     a_r, t_r = _pick(rom, which)
     a_f, t_f = _pick(fem, which)
-    X = np.array([0.5 * (scene.Lh - 1) * scene.D_mm, 0.0, scene.length_mm])
-    if scene.kind == "curling" or scene.plane is None:
-        X = np.array([0.5 * (scene.Lh - 1) * scene.D_mm, 0.0, scene.length_mm])
-    disp = np.linalg.norm(t_f - X)
+    disp = np.linalg.norm(t_f - tip_origin(scene))
     return dict(angle_rom=a_r, angle_fem=a_f,
                 angle_err=abs(a_r - a_f) / abs(a_f) if abs(a_f) > 1e-6 else None,
                 tip_rom=t_r.tolist(), tip_fem=t_f.tolist(),
@@ -602,10 +605,10 @@ def converged_errors(scene, rom, entry, which):
     values, as ``*_conv``."""
     a_r, t_r = _pick(rom, which)
     a_f, t_f = entry["angle_deg_converged"], np.asarray(entry["tip_mm_converged"])
-    X = np.array([0.5 * (scene.Lh - 1) * scene.D_mm, 0.0, scene.length_mm])
     return dict(angle_fem_conv=a_f,
                 angle_err_conv=(a_r - a_f) / abs(a_f) if abs(a_f) > 1e-6 else None,
-                tip_err_conv=float(np.linalg.norm(t_r - t_f) / np.linalg.norm(t_f - X)))
+                tip_err_conv=float(np.linalg.norm(t_r - t_f)
+                                   / np.linalg.norm(t_f - tip_origin(scene))))
 
 
 def results_path(stem, law=None):
@@ -761,12 +764,22 @@ def time_correction(cache, case, m, which, base_split=4):
         return None
     a = [_pick(r, which)[0] for r in runs]
     t = [_pick(r, which)[1] for r in runs]
-    da, db = a[0] - a[1], a[1] - a[2]
-    order = math.log2(da / db) if da * db > 0 else None
+    a_lim, order = richardson(*a)
     return dict(mesh=str(m), splits=[base_split, *TIME_SPLITS], angles_deg=a,
                 tips_mm=[v.tolist() for v in t], order_observed=order,
-                angle_correction_deg=2 * a[2] - a[1] - a[0],
-                tip_correction_mm=(2 * t[2] - t[1] - t[0]).tolist())
+                angle_correction_deg=a_lim - a[0],
+                tip_correction_mm=(richardson(*t)[0] - t[0]).tolist())
+
+
+def richardson(coarse, mid, fine):
+    """Richardson's first-order limit 2 fine - mid of values at steps halved twice, and
+    the observed order log2((coarse - mid) / (mid - fine)) (None where the steps do not
+    converge monotonically, or for arrays)."""
+    order = None
+    if np.ndim(coarse) == 0:
+        d1, d2 = coarse - mid, mid - fine
+        order = math.log2(d1 / d2) if d1 * d2 > 0 else None
+    return 2 * fine - mid, order
 
 
 def stiffness_entry(cache, case, F, meshes, quick):
@@ -791,18 +804,17 @@ def stiffness_entry(cache, case, F, meshes, quick):
                        f"{pre}{m}ratio": Sg / Sr})
     if not (quick or meshes):
         # the frame's rotation corrected for the time steps (STIFF_TIME_SPLITS)
-        S, orders = {}, {}
+        S = {}
         for T, nm in ((360.0, "S_rubbery"), (295.0, "S_glassy")):
             runs = [cache.get(f"stiff:{case}@{fine:g}@{T:g}")] + [
                 cache.get(f"stiff:{case}@{fine:g}@{T:g},ts={k}") for k in STIFF_TIME_SPLITS]
             if not all(r and r.get("converged") for r in runs):
                 break
             th = [r["steps"][0]["wall_top_angle_deg"] for r in runs]
-            d1, d2 = th[0] - th[1], th[1] - th[2]
-            orders[nm] = math.log2(d1 / d2) if d1 * d2 > 0 else None
-            S[nm] = F * sc.length_mm / math.radians(2 * th[2] - th[1])
+            th_lim, order = richardson(*th)
+            S[nm] = F * sc.length_mm / math.radians(th_lim)
             st[f"{nm}_time_splits"] = dict(splits=[STIFF_TIME_SPLIT, *STIFF_TIME_SPLITS],
-                                           theta_deg=th, order_observed=orders[nm])
+                                           theta_deg=th, order_observed=order)
         else:
             st.update(S_rubbery_converged=S["S_rubbery"], S_glassy_converged=S["S_glassy"],
                       ratio_converged=S["S_glassy"] / S["S_rubbery"])
@@ -830,7 +842,7 @@ def fem_pair(cache, case, meshes, quick):
     if not (fem and fem.get("converged")):
         return None
     sc = make_scene(case)
-    X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
+    X = tip_origin(sc)
     entries = {}
     for which in PROTO_NAMES:
         a, t = _pick(fem, which)

@@ -292,9 +292,10 @@ class EndZones:
         Eeff = self.m.smp_modulus_MPa()[0]
         return decay, gE, Eeff
 
-    def _element(self, k, Eeff):
+    def _element(self, k, Eeff, Pc=None):
         """Per column of element k (0 top, 1 base): gel force, gel and wall tangents, G_eff,
-        and the laterally held core's force."""
+        and the laterally held core's force. ``Pc``: the relief tangents per point
+        (``_relief_tangents``; None: computed here)."""
         m, s = self.m, self.m.sec
         cq = m._cq[0]
         E = self._smp.E_inf_MPa
@@ -309,7 +310,8 @@ class EndZones:
         lam03 = gp[0] ** 3
         nu = self._smp.nu
         pH = m.gel_effective_pH()[0]
-        Pc = self._relief_tangents(Eeff, k)
+        if Pc is None:
+            Pc = self._relief_tangents(Eeff, k)
         out = []
         for c in self.cols[k]["per"]:
             gi = c["gel"]
@@ -365,8 +367,9 @@ class EndZones:
         """After a committed step of dt seconds at zone temperatures T_zone."""
         decay, gE, Eeff = self._prony(dt, np.asarray(T_zone, dtype=float))
         Einf = self._smp.E_inf_MPa
-        top = self._element(0, Eeff)
-        base = self._element(1, Eeff)
+        Pc = self._relief_tangents(Eeff)      # both end elements, one table look-up
+        top = self._element(0, Eeff, Pc)
+        base = self._element(1, Eeff, Pc)
         Nstar = np.array([-t[0] for t in top])
         Nb = np.array([b[0] - b[4] for b in base])
         if self.Nstar is None:
