@@ -33,8 +33,9 @@ which carries the wall's lateral response) taken as the gel's Young's modulus; w
 gel law's own drained tangent at the cores' state (J ~ 6.4: E 5.2 MPa, nu 0.21) the face
 tilts +0.064 deg, like the ROM's bars, while the unloading change stays -0.30 (drained
 tangent at pH 2, J 6.4: E 3.5, nu -0.18; the condensed one with nu 0.25 / 0.1 / -0.2:
--0.296 / -0.312 / -0.275): ``--scan``, 1 min, ``end_zone_linear3d_scan.json``. Pattern term (``pattern_rad``: the ROM's piecewise tilt formula fed with the
-field's own per-column region means, minus the face's least-squares tilt): +0.090 /
+-0.296 / -0.312 / -0.275): ``--scan``, 1 min, ``end_zone_linear3d_scan.json``.
+Pattern term (``pattern_rad``: the ROM's piecewise tilt formula fed with the field's
+own per-column region means, minus the face's least-squares tilt): +0.090 /
 +0.028 deg for B2x4 (relaxed / 60 s wall), +0.045 / +0.014 for xi_t 0.5, against the
 FEM's +0.26 / +0.13 (``experiments/end_zone_regions.py``, deformed coordinates; ~1.17 x
 that in reference ones): the linear layer carries about a third of it.

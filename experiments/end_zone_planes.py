@@ -21,8 +21,8 @@ sub-steps as the accuracy tests), after Table 1 and after unloading:
   the offset's distribution inside the region);
 * the ROM's end zones' change of the angle (face minus rod).
 
-595 s for the default cases on the shared dev machine (the curling column's 1 mm mesh:
-461 s of it).
+595-726 s for the default cases on the shared dev machine (the curling column's 1 mm
+mesh: 461 s of the 595).
 """
 from __future__ import annotations
 
