@@ -40,6 +40,7 @@ from ..materials.smp_params import get_smp_preset
 from ..scenes.scene import Scene
 from . import _planar
 from . import _rod3d
+from ._inputs import first_outside
 from .gel_tables import gel_tables, pi_tables
 from .section import CC_SIZE, build_sections, cell_constants
 
@@ -79,10 +80,10 @@ def _per_zone(name, value, B, nz, lo, hi, out):
         out[...] = a
     else:
         raise ValueError(f"{name} has shape {a.shape}; expected a scalar, ({nz},) or ({B}, {nz})")
-    amin, amax = out.min(), out.max()
-    if not (lo <= amin and amax <= hi):
-        bad = out[~((out >= lo) & (out <= hi))].ravel()[0]
-        raise ValueError(f"{name} has entry {bad!r} outside the valid range [{lo}, {hi}]")
+    i = first_outside(out, lo, hi)
+    if i >= 0:
+        raise ValueError(f"{name} has entry {float(out.ravel()[i])!r} outside the valid range "
+                         f"[{lo}, {hi}]")
     return out
 
 

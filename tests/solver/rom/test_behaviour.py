@@ -171,6 +171,8 @@ def test_simulate_entry_and_result_fields():
 @pytest.mark.parametrize("call,name", [
     (lambda m: m.step(15.0, 300.0, 1.0), "pH"),
     (lambda m: m.step(np.full(3, 4.0), 300.0, 1.0), "pH"),
+    (lambda m: m.step(np.array([4.0, np.nan]), 300.0, 1.0), r"pH_per_zone has entry nan"),
+    (lambda m: m.step(4.0, np.array([[300.0, 451.0]]), 1.0), r"T_per_zone has entry 451.0"),
     (lambda m: m.step(4.0, 100.0, 1.0), "T_per_zone"),
     (lambda m: m.step(4.0, 300.0, -1.0), "dt_s"),
     (lambda m: m.step(4.0, 300.0, float("nan")), "dt_s"),
