@@ -9,6 +9,7 @@ from solver._validate import check_choice, check_int, check_scalar
 from solver.rom.model import SECTION_LAWS
 
 from .core import OBS_CLIP, OBS_ORDER, EnvCore
+from .presets import SECTION_LAW
 from .stimulus import StimulusRanges
 
 
@@ -21,7 +22,7 @@ class MorphEnv(gym.Env):
                  pH_range=(2.0, 8.0), T_range_K=(295.0, 360.0), max_dpH_per_step=np.inf,
                  max_dT_K_per_step=np.inf, tau_gel_s=None, tau_thermal_s=0.0,
                  stimulus_cost=0.02, obs_mode="box", time_horizon_steps=40,
-                 render_mode=None, elements_per_unit=1, section_law="confined"):
+                 render_mode=None, elements_per_unit=1, section_law=SECTION_LAW):
         check_choice("obs_mode", obs_mode, ("box", "dict"))
         check_choice("render_mode", render_mode, (None, "rgb_array", "human"))
         check_scalar("control_interval_s", control_interval_s, 0.0, 1e8, lo_open=True)

@@ -9,7 +9,7 @@ from solver import scenes
 from solver._validate import check_choice
 
 from .base import MorphEnv
-from .presets import CONTROL_INTERVAL_S, MATERIALS
+from .presets import CONTROL_INTERVAL_S, MATERIALS, SECTION_LAW
 from .tasks import BendTask
 
 
@@ -74,19 +74,23 @@ class BendEnv(MorphEnv):
     tau_thermal_s=0, stimulus_cost=0.02, obs_mode="box" | "dict", render_mode=None |
     "rgb_array" | "human", time_horizon_steps=40`` (normaliser of the time
     observation; the episode length is the TimeLimit's ``max_episode_steps``, 40),
-    ``section_law="confined" | "compliant"`` (the ROM's section law, targets included:
-    "confined" holds each gel core at its reference lateral stretch, fast; "compliant"
-    lets the cores expand against their walls, much closer to the full FEM (README,
-    "ROM vs full model") at about half the steps/s). The ROM's Newton tolerance is
+    ``section_law="compliant" | "confined"`` (the ROM's section law, targets included:
+    "compliant", the default, lets the cores expand against their walls and is the law
+    checked against the full FEM (README, "ROM vs full model"); "confined" holds each
+    gel core at its reference lateral stretch, bends 71-92 % more than the FEM and
+    steps 1.2-1.8 x as fast). The ROM's Newton tolerance is
     ``morph_env.presets.NEWTON_TOL`` (1e-9, tip within ~1 um of a tight solve).
 
     Default material preset ``"actuator"`` (validation gel Nv 0.10 + liu SMP, see
-    ``morph_env.presets``): about +-80 deg with one column actuated. The paper set
+    ``morph_env.presets``): phi_max 43.6 deg with one column actuated (78.6 deg with
+    the confined law). The paper set
     (``material="paper"``) bends by well under 1 deg and is refused (ValueError) by
     the task as uncontrollable.
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. Before any release its default ``section_law`` changed from
+      "confined" to "compliant" (the FEM-checked law; pass ``section_law="confined"``
+      for the earlier physics).
     """
 
     def __init__(self, *, Lh: int = 2, Lv: int = 20, xi_t_mm: float = 0.5, n_segments: int = 2,
@@ -114,14 +118,14 @@ class BendEnv(MorphEnv):
         return {"target_points": pts, "target_tangent": np.array([np.sin(phi), 0, np.cos(phi)])}
 
 
-def _bend_task(scene, ranges, section_law="confined", *, Lh):
+def _bend_task(scene, ranges, section_law=SECTION_LAW, *, Lh):
     return SignedBendTask(scene, ranges, Lh=Lh, section_law=section_law)
 
 
 class SignedBendTask(BendTask):
     """Bend target on either side: phi_max from actuating the first or last column."""
 
-    def __init__(self, scene, ranges, Lh, section_law="confined", **kw):
+    def __init__(self, scene, ranges, Lh, section_law=SECTION_LAW, **kw):
         from .tasks import equilibrium_shapes, signed_plane_angle_deg
         nz = scene.n_zones
         pats = np.full((2, nz), ranges.pH_min)

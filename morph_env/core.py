@@ -16,7 +16,7 @@ from solver.rom import RomModel
 from solver.rom._gel_fiber import jfree_ln
 
 from . import _envk, _observe
-from .presets import NEWTON_TOL
+from .presets import NEWTON_TOL, SECTION_LAW
 from .stimulus import StimulusRanges
 
 OBS_CLIP = 10.0          # every observation entry is clipped to [-OBS_CLIP, OBS_CLIP]
@@ -32,7 +32,7 @@ class EnvCore:
                  ranges: StimulusRanges, tau_gel_s: float | None, tau_thermal_s: float,
                  elements_per_unit: int = 1, stimulus_cost: float = 0.02,
                  time_horizon_steps: int = 40, parallel: bool = False,
-                 section_law: str = "confined"):
+                 section_law: str = SECTION_LAW):
         self.scene, self.task, self.B = scene, task, batch_size
         self.dt = float(control_interval_s)
         self.ranges = ranges

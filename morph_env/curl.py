@@ -55,7 +55,9 @@ class CurlEnv(MorphEnv):
     ``render_mode``, ``time_horizon_steps``, ``section_law`` (see ``BendEnv``).
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. Before any release its default ``section_law`` changed from
+      "confined" to "compliant" (the FEM-checked law; pass ``section_law="confined"``
+      for the earlier physics).
     """
 
     def __init__(self, *, Lv: int = 10, xi_d_mm: float = 1.0, Lh: int = 2, xi_t_mm: float = 0.5,

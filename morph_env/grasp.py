@@ -46,16 +46,20 @@ class GraspEnv(MorphEnv):
     locked). Truncated by TimeLimit (40 steps) or a solver failure.
 
     ## Arguments
-    ``n_fingers=3, Lv=8, xi_d_mm=1.0, object_shape="cylinder" | "sphere",
+    ``n_fingers=3, Lv=12, xi_d_mm=1.0, object_shape="cylinder" | "sphere",
     object_radius_mm=25, base_radius_mm=40, friction=0.3, pull_force_N=0.3,
-    n_segments=1, material="actuator" | "paper"`` and the common arguments of
+    n_segments=1, material="actuator" | "paper"`` (12 layers: under the compliant law
+    the tips of 8-layer fingers stop 2 mm short of the default object, 36.9 against
+    35.0 mm from the axis at full actuation) and the common arguments of
     ``BendEnv``.
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. Before any release its default ``section_law`` changed from
+      "confined" to "compliant" (the FEM-checked law; pass ``section_law="confined"``
+      for the earlier physics).
     """
 
-    def __init__(self, *, n_fingers: int = 3, Lv: int = 8, xi_d_mm: float = 1.0,
+    def __init__(self, *, n_fingers: int = 3, Lv: int = 12, xi_d_mm: float = 1.0,
                  object_shape: str = "cylinder", object_radius_mm: float = 25.0,
                  base_radius_mm: float = 40.0, friction: float = 0.3,
                  pull_force_N: float = 0.3, n_segments: int = 1, material: str = "actuator",

@@ -31,3 +31,10 @@ CONTROL_INTERVAL_S = 4 * 3600.0
 #: 1e-10) on a ~100 mm block, orders below the ROM's model error, for 8 % fewer
 #: Newton iterations (tests/morph_env/test_tolerance.py).
 NEWTON_TOL = 1e-9
+
+#: the ROM section law the envs step by default: "compliant", the one checked against the
+#: full FEM (README, "ROM vs full model"); "confined" (each gel core held at its
+#: reference lateral stretch) bends 71-92 % more than the FEM after Table 1 and is kept
+#: for speed studies (1.2-1.5 x the steps/s of a single env, 1.6-1.8 x at 256 copies:
+#: ``python -m experiments.bench_env``, one run, same process).
+SECTION_LAW = "compliant"

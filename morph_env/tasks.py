@@ -13,13 +13,14 @@ import numpy as np
 from solver.rom import RomModel
 
 from ._envk import pose_errors
+from .presets import SECTION_LAW
 
 SUCCESS_BONUS = 10.0
 EQUILIBRIUM_DT_S = 1e6     # one long step: gel and SMP at equilibrium with the bath
 
 
 def equilibrium_shapes(scene, pH: np.ndarray, T_K: float, elements_per_unit: int = 1,
-                       section_law: str = "confined"):
+                       section_law: str = SECTION_LAW):
     """Run B = len(pH) copies to equilibrium under pH (B, n_zones) at T_K (with the env's
     ROM section law, so targets are reachable by the env's own physics).
 
@@ -44,7 +45,7 @@ class BendTask:
     target_dim = 1
 
     def __init__(self, scene, ranges, *, target_fraction=(0.2, 0.9), tolerance_deg=None,
-                 elements_per_unit=1, section_law="confined"):
+                 elements_per_unit=1, section_law=SECTION_LAW):
         m, ok = equilibrium_shapes(scene, np.full((1, scene.n_zones), ranges.pH_max),
                                    ranges.T_max_K, elements_per_unit, section_law)
         if not ok.all():
@@ -86,7 +87,7 @@ class CurlTask:
 
     def __init__(self, scene, ranges, *, n_targets=64, library_seed=0, pos_tol=0.05,
                  angle_tol_deg=10.0, elements_per_unit=1, patterns=None,
-                 section_law="confined"):
+                 section_law=SECTION_LAW):
         rng = np.random.default_rng(library_seed)
         if patterns is None:
             patterns = rng.uniform(ranges.pH_min, ranges.pH_max, size=(n_targets, scene.n_zones))

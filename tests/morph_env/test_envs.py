@@ -125,3 +125,19 @@ def test_bad_kwargs_name_the_parameter():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="action"):
         env.step(np.zeros(3, dtype=np.float32))
+
+
+@pytest.mark.parametrize("section_law", ["compliant", "confined"])
+def test_grasp_is_reachable_by_actuate_then_lock(section_law):
+    # the default geometry must let the fingers reach the object under either law
+    # (with the compliant law's smaller curl, the former 8-layer fingers stopped 2 mm short)
+    env = gym.make("morph_env/Grasp-v0", section_law=section_law)
+    nz = env.unwrapped.scene.n_zones
+    env.reset(seed=0)
+    for k in range(40):
+        T = 1.0 if k < 20 else -1.0             # 20 steps hot at pH 8, then cool
+        obs, r, te, tr, info = env.step(np.r_[np.ones(nz), np.full(nz, T)].astype(np.float32))
+        if te or tr:
+            break
+    assert te and info["reward_hold"] > 0, info
+    assert np.all(info["contact_force_N"] > 0)

@@ -24,6 +24,12 @@ def test_compliant_law_changes_the_physics_and_the_targets(env_id):
     assert tips["compliant"][0][2] < tips["confined"][0][2] - 1.0
 
 
+@pytest.mark.parametrize("env_id", ["morph_env/Bend-v0", "morph_env/Curl-v0",
+                                    "morph_env/Grasp-v0"])
+def test_envs_default_to_the_fem_checked_law(env_id):
+    assert gym.make(env_id).unwrapped.core.model.section_law == "compliant"
+
+
 def test_vector_env_and_policy_follow_the_law():
     from morph_env.vector import CurlVectorEnv
     venv = CurlVectorEnv(num_envs=2, section_law="compliant")
