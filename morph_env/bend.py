@@ -78,7 +78,7 @@ class BendEnv(MorphEnv):
     "compliant", the default, lets the cores expand against their walls and is the law
     checked against the full FEM (README, "ROM vs full model"); "confined" holds each
     gel core at its reference lateral stretch, bends 71-92 % more than the FEM and
-    steps 1.2-1.8 x as fast). The ROM's Newton tolerance is
+    steps 1.2-2.2 x as fast). The ROM's Newton tolerance is
     ``morph_env.presets.NEWTON_TOL`` (1e-9, tip within ~1 um of a tight solve).
 
     Default material preset ``"actuator"`` (validation gel Nv 0.10 + liu SMP, see

@@ -35,6 +35,6 @@ NEWTON_TOL = 1e-9
 #: the ROM section law the envs step by default: "compliant", the one checked against the
 #: full FEM (README, "ROM vs full model"); "confined" (each gel core held at its
 #: reference lateral stretch) bends 71-92 % more than the FEM after Table 1 and is kept
-#: for speed studies (1.2-1.5 x the steps/s of a single env, 1.6-1.8 x at 256 copies:
-#: ``python -m experiments.bench_env``, one run, same process).
+#: for speed studies (1.2-1.5 x the steps/s of a single env, 1.3-2.2 x at 256 copies:
+#: ``python -m experiments.bench_env``, two runs, each law in the same process).
 SECTION_LAW = "compliant"
