@@ -17,6 +17,10 @@ Variants (``solver.rom.end_zones`` has the model and its constants):
   sub-step count (first order; the figures below are at 24);
 * ``instantaneous-hoop``: that tangent's limit of vanishing steps, the hoop restraint of
   the unrelaxed wall (E_inf + sum_b E_b) at every temperature;
+* ``relaxed-hoop``: the fully relaxed wall (E_inf) in that hoop restraint at every
+  temperature: the slow-ramp limit of a gel bar with its own hoop Prony memory (the
+  hour-long ramps at 360 K are ~240 relaxation times), which while the wall is rubbery
+  lies between it and ``bars``' E_eff; BETA not refitted;
 * ``column-tangent``: the bars before session 11's relief modulus, each column's gel bar
   with its own condensed tangent;
 * ``step-modulus`` (BETA_TOP, BETA_BASE): the wall's modulus in the relief length taken as
@@ -51,6 +55,7 @@ they say otherwise):
 | bars | +4.0 / +12.4 | +0.8 / -1.9 | +1.9 / +1.0 | +3.1 / -2.5 | +10.4 / +3.2 | 1.7 |
 | step-tangent (6, 0.2) | +3.4 / +11.0 | +0.5 / -2.4 | +1.8 / +0.8 | +2.7 / -3.0 | +9.7 / +2.0 | 1.5 |
 | instantaneous-hoop | +3.1 / +10.3 | +0.3 / -2.6 | +1.7 / +0.7 | +2.5 / -3.2 | +9.3 / +1.3 | 1.7 |
+| relaxed-hoop (session 13) | +4.8 / +10.8 | +1.3 / -2.1 | +2.2 / +1.0 | +3.6 / -2.7 | +11.5 / +3.2 | 1.7 |
 | column-tangent | +8.9 / +13.1 | +3.5 / -1.1 | +3.3 / +1.4 | +5.9 / -1.6 | +10.4 / +3.2 | 1.7 |
 | step-modulus (6, 0.2) | +5.2 / +15.3 | +1.5 / -0.9 | +2.3 / +1.4 | +3.7 / -1.5 | +10.6 / +3.6 | 1.7 |
 | step-modulus (5, 0.1) | +5.7 / +8.3 | +1.8 / -4.5 | +2.4 / -0.2 | +4.0 / -5.5 | +11.4 / -3.1 | 6.9 |
@@ -61,7 +66,9 @@ they say otherwise):
 | own-force (40, 0.2) | +4.2 / +30.6 | +1.2 / +7.5 | +2.2 / +5.1 | +3.3 / +10.7 | +9.5 / +18.6 | 18.1 |
 
 A stiffer hoop restraint in the relief (step-tangent, instantaneous-hoop) scores better
-here, the wall's E_eff (bars) worse: the bars are kept at E_eff because it is the
+here, the wall's E_eff (bars) worse, the relaxed wall worse again after Table 1 (6
+misses, as bars): a gel bar with its own hoop memory, between the two, would not reach
+the target either, so it was not built. the bars are kept at E_eff because it is the
 modulus of the process (an hour-long ramp at 360 K, where the wall relaxes in 15 s) and
 the one the wall bar already uses; the unrelaxed wall's is not, and the step's is not a
 modulus of the physics at all.
@@ -109,6 +116,13 @@ class InstantHoop(EndZones):
         p = self._smp                           # the unrelaxed wall, at every T
         return super()._relief_tangents(np.full_like(Eeff, p.E_inf_MPa + sum(p.prony_E_MPa)),
                                         k)
+
+
+class RelaxedHoop(EndZones):
+    def _relief_tangents(self, Eeff, k=None):
+        # the fully relaxed wall (E_inf) at every T: the limit of slow loading that a
+        # gel bar with its own hoop Prony memory would reach while the wall is rubbery
+        return super()._relief_tangents(np.full_like(Eeff, self._smp.E_inf_MPa), k)
 
 
 class StepModulus(EndZones):
@@ -198,6 +212,7 @@ VARIANTS = {
     "bars": lambda m: EndZones(m),
     "step-tangent (6, 0.2)": lambda m: StepTangent(m, 6.0, 0.2),
     "instantaneous-hoop": lambda m: InstantHoop(m),
+    "relaxed-hoop": lambda m: RelaxedHoop(m),
     "column-tangent": lambda m: ColumnTangent(m),
     "step-modulus (6, 0.2)": lambda m: StepModulus(m, 6.0, 0.2),
     "step-modulus (5, 0.1)": lambda m: StepModulus(m, 5.0, 0.1),
