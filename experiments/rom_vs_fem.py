@@ -83,9 +83,9 @@ CASES = {
     "B2x4": dict(kind="bending", Lh=2, Lv=4, xi_t=1.0, meshes=(2.5, "2.5/gr2")),
     "B2x8": dict(kind="bending", Lh=2, Lv=8, xi_t=1.0, meshes=(3.0, "3/gr2")),
     "B2x4t05": dict(kind="bending", Lh=2, Lv=4, xi_t=0.5, meshes=(2.5, "2.5/gr2")),
-    "B3x2t05": dict(kind="bending", Lh=3, Lv=2, xi_t=0.5, meshes=(3.5, 3.0)),
+    "B3x2t05": dict(kind="bending", Lh=3, Lv=2, xi_t=0.5, meshes=("3/gr2", "3/gr3")),
     "C1x4d1": dict(kind="curling", Lh=1, Lv=4, xi_t=0.0, xi_d=1.0, meshes=("1.5/gr3", 1.0)),
-    "C2x2d05": dict(kind="curling", Lh=2, Lv=2, xi_t=0.5, xi_d=0.5, meshes=(3.5, 3.0)),
+    "C2x2d05": dict(kind="curling", Lh=2, Lv=2, xi_t=0.5, xi_d=0.5, meshes=("3/gr2", "3/gr3")),
 }
 #: blocks of two or more columns do not converge on fine meshes through pH 7 -> 8 and
 #: the cooling that follows ("invalid points": the shared wall's top elements, squeezed
@@ -96,7 +96,11 @@ CASES = {
 #: 2.0 mm), while refining the gel radially converges and moves the face angle by more
 #: than the uniform meshes' change (2 x 2: 0.7130 / 0.6950 / 0.6909 deg after Table 1,
 #: 0.3092 / 0.2922 / 0.2875 unloaded with 1 / 2 / 3 gel elements at 3 mm), so the
-#: references refine the gel (``experiments/smp_law_study.py``; the neo-Hookean SMP law
+#: references refine the gel (``experiments/smp_law_study.py``; the 3-column block and
+#: the 2 x 2 curling block fail even so before Table 1's end, with 1 / 2 / 3 gel elements
+#: at 3 mm (the gel-refined ones in the pH 7 -> 8 step; failing fractions of their steps
+#: 0.29 / 0.047 / 0.032 and 0.70 / 0.36 / 0.30, session 13), so they have no reference
+#: and the family varies Lh over 1 and 2 only, xi_d over 1 mm only; the neo-Hookean SMP law
 #: converges on uniform meshes); the periodic block section (no free top) converges
 #: on fine meshes and measures that pair's bias (``periodic_block_fem``). The stiffness
 #: runs (pH 2, no swelling) use STIFF_MESHES.
