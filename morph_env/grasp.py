@@ -1,8 +1,6 @@
 """Grasp-v0: curling fingers close on an object, lock and hold it against a pull."""
 from __future__ import annotations
 
-import numpy as np
-
 from solver import scenes
 from solver._validate import check_choice
 
