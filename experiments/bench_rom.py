@@ -12,9 +12,11 @@ the default R^2 / D (~36 h, the gel barely moves per step) and a fast gel
 measured steps after a warm-up, in thread CPU time (``time.thread_time``: on this
 2-core shared machine wall time mostly measures the other processes), best median of
 ``--repeats`` runs. ``step()`` includes
-the Python-side input checks; ``kernel`` is the numba batch call alone.
+the Python-side input checks; ``kernel`` is the numba batch call alone. The section law
+is the envs' (``morph_env.presets.SECTION_LAW``, compliant) unless ``--section-law``
+says otherwise.
 
-    python -m experiments.bench_rom [--steps 200] [--repeats 3] [--section-law compliant]
+    python -m experiments.bench_rom [--steps 200] [--repeats 3] [--section-law confined]
                                     [--profile] [--out F.json]
 """
 from __future__ import annotations
@@ -26,6 +28,7 @@ import time
 import numpy as np
 from numba import njit
 
+from morph_env.presets import SECTION_LAW
 from solver import scenes
 from solver.rom import RomModel, _linalg
 
@@ -42,7 +45,7 @@ def _policy(rng, n_steps, B, nz):
     return pH, T
 
 
-def bench(scene, epu, B, n_steps, tau, repeats, dt=600.0, section_law="confined"):
+def bench(scene, epu, B, n_steps, tau, repeats, dt=600.0, section_law=SECTION_LAW):
     best_step, best_kernel, iters = np.inf, np.inf, []
     for rep in range(repeats):
         m = RomModel(scene, batch_size=B, elements_per_unit=epu, tau_gel_s=tau,
@@ -90,7 +93,7 @@ def _solve6(Kd, Ku, Kl, res, dx, n, S, piv, Cp, dp):
     return _linalg.block_tridiag_solve(Kd, Ku, Kl, res, dx, n, 6, S, piv, Cp, dp)
 
 
-def profile(scene, epu, tau=600.0, n=300, section_law="confined"):
+def profile(scene, epu, tau=600.0, n=300, section_law=SECTION_LAW):
     """Time of the kernel pieces of one assembly at a representative state."""
     from solver.materials._smp_kernels import log10_shift
     from solver.rom import _cell_law, _planar, _rod3d, _section
@@ -176,8 +179,8 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--batch", type=int, default=256)
     ap.add_argument("--profile", action="store_true")
-    ap.add_argument("--section-law", default="confined", choices=("confined", "compliant"),
-                    help="the ROM's section law (the envs' default: confined)")
+    ap.add_argument("--section-law", default=SECTION_LAW, choices=("confined", "compliant"),
+                    help=f"the ROM's section law (the envs' default: {SECTION_LAW})")
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     rows = []
