@@ -102,10 +102,10 @@ class RomModel:
         rule: fibre rule, 'compact' (default; exact for the SMP, degree-3 gel rule),
             'compact5' (degree-5 gel rule) or 'dense' (verification).
         exact_gel: evaluate the Donnan law at every gel fibre instead of the table.
-        section_law: 'confined' (default here, for the existing closed-form tests and
-            the env presets tuned with it): gel held at its reference lateral stretch,
-            wall fibres linear in the engineering strain (``_section``), whatever the
-            SMP's ``strain_law``. 'compliant' (the default of ``simulate_rom``): gel
+        section_law: 'confined' (default here, for the closed-form tests; the envs
+            pass 'compliant', ``morph_env.presets.SECTION_LAW``): gel held at its
+            reference lateral stretch, wall fibres linear in the engineering strain
+            (``_section``), whatever the SMP's ``strain_law``. 'compliant' (the default of ``simulate_rom``): gel
             cores expand laterally against the nonlinear plane-strain response of their
             wall, wall fibres follow the FEM's Prony law in its finite-strain form
             (``SMPParams.strain_law``, ``_wall_law``) in uniaxial stress
