@@ -26,10 +26,11 @@ MATERIALS = {
 CONTROL_INTERVAL_S = 4 * 3600.0
 
 #: Newton tolerance of the envs' ROM (max-norm residual relative to the glassy E0 x
-#: section area; the solver's default is 1e-10). Over 40 random-stimulus Curl-v0
-#: steps (256 copies) the tip stays within 1.0 um of the 1e-13 solution (0.15 um at
-#: 1e-10) on a ~100 mm block, orders below the ROM's model error, for 8 % fewer
-#: Newton iterations (tests/morph_env/test_tolerance.py).
+#: section area; the solver's default is 1e-10). Over 30 random-stimulus steps of
+#: Curl-v0's block (64 copies, compliant law) the tip stays within 0.18 um of the
+#: 1e-13 solution (0.03 um at 1e-10, 19 um at 1e-8) on a 100 mm block, orders below
+#: the ROM's model error, for 14 % fewer Newton iterations than at 1e-10 (the confined
+#: law: 0.58 / 0.10 / 4.8 um, 9 % fewer; tests/morph_env/test_tolerance.py).
 NEWTON_TOL = 1e-9
 
 #: the ROM section law the envs step by default: "compliant", the one checked against the
