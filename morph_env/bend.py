@@ -79,7 +79,7 @@ class BendEnv(MorphEnv):
     checked against the full FEM (README, "ROM vs full model"); "confined" holds each
     gel core at its reference lateral stretch, bends 71-92 % more than the FEM and
     steps 1.2-2.2 x as fast). The ROM's Newton tolerance is
-    ``morph_env.presets.NEWTON_TOL`` (1e-9, tip within ~1 um of a tight solve).
+    ``morph_env.presets.NEWTON_TOL`` (1e-9, tip within 0.2 um of a tight solve).
 
     Default material preset ``"actuator"`` (validation gel Nv 0.10 + liu SMP, see
     ``morph_env.presets``): phi_max 43.6 deg with one column actuated (78.6 deg with

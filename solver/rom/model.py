@@ -105,11 +105,12 @@ class RomModel:
         section_law: 'confined' (default here, for the closed-form tests; the envs
             pass 'compliant', ``morph_env.presets.SECTION_LAW``): gel held at its
             reference lateral stretch, wall fibres linear in the engineering strain
-            (``_section``), whatever the SMP's ``strain_law``. 'compliant' (the default of ``simulate_rom``): gel
-            cores expand laterally against the nonlinear plane-strain response of their
-            wall, wall fibres follow the FEM's Prony law in its finite-strain form
-            (``SMPParams.strain_law``, ``_wall_law``) in uniaxial stress
-            (``_cell_law``); checked against the FEM in ``experiments/rom_vs_fem.py``.
+            (``_section``), whatever the SMP's ``strain_law``. 'compliant' (the default
+            of ``simulate_rom``): gel cores expand laterally against the nonlinear
+            plane-strain response of their wall, wall fibres follow the FEM's Prony law
+            in its finite-strain form (``SMPParams.strain_law``, ``_wall_law``) in
+            uniaxial stress (``_cell_law``); checked against the FEM in
+            ``experiments/rom_vs_fem.py``.
             About 2x the kernel time of 'confined'; the first model of a geometry also
             solves its wall sections (~1-3 s per distinct row, cached per process).
         newton_tol: residual tolerance (max norm), relative to E_0 * section area for
