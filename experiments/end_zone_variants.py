@@ -68,7 +68,7 @@ they say otherwise):
 A stiffer hoop restraint in the relief (step-tangent, instantaneous-hoop) scores better
 here, the wall's E_eff (bars) worse, the relaxed wall worse again after Table 1 (6
 misses, as bars): a gel bar with its own hoop memory, between the two, would not reach
-the target either, so it was not built. the bars are kept at E_eff because it is the
+the target either, so it was not built. The bars are kept at E_eff because it is the
 modulus of the process (an hour-long ramp at 360 K, where the wall relaxes in 15 s) and
 the one the wall bar already uses; the unrelaxed wall's is not, and the step's is not a
 modulus of the physics at all.
