@@ -85,6 +85,8 @@ CASES = {
     "B2x4t05": dict(kind="bending", Lh=2, Lv=4, xi_t=0.5, meshes=(2.5, "2.5/gr2")),
     "B3x2t05": dict(kind="bending", Lh=3, Lv=2, xi_t=0.5, meshes=("3/gr2", "3/gr3")),
     "C1x4d1": dict(kind="curling", Lh=1, Lv=4, xi_t=0.0, xi_d=1.0, meshes=("1.5/gr3", 1.0)),
+    "C1x4d05": dict(kind="curling", Lh=1, Lv=4, xi_t=0.0, xi_d=0.5, meshes=("1.5/gr3", 1.0)),
+    "C1x2d1": dict(kind="curling", Lh=1, Lv=2, xi_t=0.0, xi_d=1.0, meshes=("1.5/gr3", 1.0)),
     "C2x2d05": dict(kind="curling", Lh=2, Lv=2, xi_t=0.5, xi_d=0.5, meshes=("3/gr2", "3/gr3")),
 }
 #: blocks of two or more columns do not converge on fine meshes through pH 7 -> 8 and
@@ -100,7 +102,8 @@ CASES = {
 #: the 2 x 2 curling block fail even so before Table 1's end, with 1 / 2 / 3 gel elements
 #: at 3 mm (the gel-refined ones in the pH 7 -> 8 step; failing fractions of their steps
 #: 0.29 / 0.047 / 0.032 and 0.70 / 0.36 / 0.30, session 13), so they have no reference
-#: and the family varies Lh over 1 and 2 only, xi_d over 1 mm only; the neo-Hookean SMP law
+#: and the family varies Lh over 1 and 2 only; xi_d (0.5, 1 mm) and the curling Lv (2, 4)
+#: vary on single columns, which have no shared wall (session 14); the neo-Hookean SMP law
 #: converges on uniform meshes); the periodic block section (no free top) converges
 #: on fine meshes and measures that pair's bias (``periodic_block_fem``). The stiffness
 #: runs (pH 2, no swelling) use STIFF_MESHES.
@@ -156,7 +159,7 @@ TIME_SPLITS = (8, 16)
 #: columns 1.5 mm: 634 / 267 s) take their time correction from their coarser mesh;
 #: TIME_MESH_CHECK: cases whose time study also runs on their coarser mesh, to measure
 #: how much the correction depends on the mesh
-TIME_MESH = {"C1x4d1": "1.5/gr3", "B1x4": 2.0, "B1x8": 2.0}
+TIME_MESH = {"C1x4d1": "1.5/gr3", "C1x4d05": "1.5/gr3", "C1x2d1": "1.5/gr3", "B1x4": 2.0, "B1x8": 2.0}
 TIME_MESH_CHECK = ("B2x2",)
 ROM_SUBSTEPS = 48
 PROTO_NAMES = ("table1", "unload")

@@ -55,6 +55,10 @@ ROM_SUBSTEPS = 24
 #: made the end zones independent of the sub-step count (their relief modulus at the
 #: wall's E_eff, not the step's algorithmic one) and the references time-converged; the
 #: step's modulus at 24 sub-steps would leave three of these six (variant step-tangent).
+#: The curling columns' Table 1 miss scales with the core's offset (+0.15 deg of end-zone
+#: tilt at xi_d 1 mm, +0.07 at 0.5 mm, where the FEM's face sits 0.03-0.06 deg below the
+#: rod); the 2-layer column is end zones only (rod alone +6.7 % after Table 1) and its
+#: unloaded face, 0.135 deg, is what is left of a 0.81 deg drop.
 #: Stiffness: theta is the frame's rotation (the FEM's wall-only top plane,
 #: mesh-converged to 0.4 %; the whole face's is not, experiments/rom_vs_fem.py, STIFF).
 KNOWN_MISSES: dict[tuple[str, str, str], float] = {
@@ -64,6 +68,11 @@ KNOWN_MISSES: dict[tuple[str, str, str], float] = {
     ("B2x4t05", "table1", "angle"): 0.031,
     ("C1x4d1", "table1", "angle"): 0.104,
     ("C1x4d1", "unload", "angle"): 0.032,
+    ("C1x4d05", "table1", "angle"): 0.103,
+    ("C1x2d1", "table1", "angle"): 0.230,
+    ("C1x2d1", "table1", "tip"): 0.030,
+    ("C1x2d1", "unload", "angle"): 0.626,
+    ("C1x2d1", "unload", "tip"): 0.102,
 }
 
 
