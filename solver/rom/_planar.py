@@ -16,8 +16,11 @@ stiffness from the base state's equilibrated resultants (a gel stress jump puts 
 large unbalanced axial force into a slender rod, whose geometric stiffness would
 spoil the predictor); the last, converged evaluation builds no tangent. On failure
 the stimulus increment is halved (sub-steps, up to ``max_cut`` halvings) and re-grown
-after success. Trial, sub-step base and committed arrays are separate: a copy's
-committed arrays are written only when its whole step has converged. Work arrays are
+after success. Trial and committed arrays are separate, and a copy's committed arrays
+are written only when its whole step has converged: the first sub-step reads them as its
+base (the kernels never write a base), a later one reads private copies of the previous
+sub-step's result, and the last sub-step's trial state is committed directly (one copy
+of each state array per step instead of three, same results to the bit). Work arrays are
 allocated once per ``batch_step`` call; the hot loops make no calls with array
 arguments per fibre (a non-inlined call costs ~10 ns per array in reference counting).
 Node 0 is clamped (bottom face of layer 0); a dead tip force acts at the last node.
@@ -373,18 +376,19 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
                          gp[GP_JDPH], lnJ, pH_end, lnJ0, lnJ1)
         for z in range(n_z):
             T_end[z] = zone_temperature(T_c[z], T_set[z], tau_T, dt_b)
-        # base state of the sub-steps
-        for i in range(n):
-            for a in range(3):
-                Qs[i, a] = Qc[0, i, a]
-        _copy1(e_c, e_s)
-        _copy2(h_c, h_s)
-        _copy2(g_c, g_s)
-        _copy3(hs_c, hs_s)
-        _copy2(sr_c, sr_s)
+        # base state of the sub-steps: the committed arrays themselves (the kernels only
+        # read a base) until a sub-step short of the step's end converges, then the
+        # private copies *_s; the committed arrays are written once, when the whole step
+        # has converged (a copy of each state array per step instead of three)
+        Qb = Qc[0]
+        e_b = e_c
+        h_b = h_c
+        g_b = g_c
+        hs_b = hs_c
+        sr_b = sr_c
+        cq_b = cq_c
+        cqh_b = cqh_c
         if law != 0:                # the lateral state exists for the compliant law only
-            _copy2(cq_c, cq_s)
-            _copy2(cqh_c, cqh_s)
             _copy2(cq_c, cq_t)      # warm start of the lateral solves: this copy's state
         alpha = 0.0
         dalpha = 1.0
@@ -403,30 +407,38 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
             smp_zone_coeffs(dxi, pE, ptau, E_inf, decay, gE, Et)
             Fu = F_c[iu] + a1 * (F_new[iu] - F_c[iu])
             Fz = F_c[2] + a1 * (F_new[2] - F_c[2])
-            ok, it = newton(Qs, Qit, Qtry, 0, n_el, Le, Fu, Fz,
+            ok, it = newton(Qb, Qit, Qtry, 0, n_el, Le, Fu, Fz,
                             pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, cell_zone,
-                            E_inf, decay, gE, Et, e_s, h_s, e_t, h_t,
-                            cq_s, cqh_s, cq_t, cqh_t, pt_cc, law, nu,
+                            E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+                            cq_b, cqh_b, cq_t, cqh_t, pt_cc, law, nu,
                             gp, P, Pu, gi0, gw, gxH, use_table,
                             sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
-                            g_s, g_t, hs_s, hs_t, st, sres, sr_s, Csec, res, rs, Kd, Ku,
+                            g_b, g_t, hs_b, hs_t, st, sres, sr_b, Csec, res, rs, Kd, Ku,
                             Kl, dx, S, piv, Cp, dp, opts)
             it_total += it
             if ok:
-                for i in range(n):
-                    for a in range(3):
-                        Qs[i, a] = Qit[i, a]
-                _copy1(e_t, e_s)
-                _copy2(h_t, h_s)
-                _copy2(g_t, g_s)
-                _copy3(hs_t, hs_s)
-                _copy2(sres, sr_s)
-                if law != 0:
-                    _copy2(cq_t, cq_s)
-                    _copy2(cqh_t, cqh_s)
                 alpha = a1
                 nsub_b += 1
                 dalpha = min(2.0 * dalpha, 1.0)
+                if alpha < 1.0:
+                    # the next sub-step's base: this one's trial state
+                    _copy2(Qit, Qs)
+                    _copy1(e_t, e_s)
+                    _copy2(h_t, h_s)
+                    _copy2(g_t, g_s)
+                    _copy3(hs_t, hs_s)
+                    _copy2(sres, sr_s)
+                    if law != 0:
+                        _copy2(cq_t, cq_s)
+                        _copy2(cqh_t, cqh_s)
+                    Qb = Qs
+                    e_b = e_s
+                    h_b = h_s
+                    g_b = g_s
+                    hs_b = hs_s
+                    sr_b = sr_s
+                    cq_b = cq_s
+                    cqh_b = cqh_s
             else:
                 cuts += 1
                 if cuts > max_cut:
@@ -434,23 +446,24 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
                     break
                 dalpha *= 0.5
                 if law != 0:
-                    _copy2(cq_s, cq_t)
+                    _copy2(cq_b, cq_t)
         conv[b] = not failed
         iters[b] = it_total
         nsub[b] = nsub_b
         if failed:
             continue
+        # commit the last sub-step's trial state (it matches Qit, ``newton``)
         for i in range(n):
             for a in range(3):
-                Qc[0, i, a] = Qs[i, a]
-        _copy1(e_s, e_c)
-        _copy2(h_s, h_c)
-        _copy2(g_s, g_c)
-        _copy3(hs_s, hs_c)
-        _copy2(sr_s, sr_c)
+                Qc[0, i, a] = Qit[i, a]
+        _copy1(e_t, e_c)
+        _copy2(h_t, h_c)
+        _copy2(g_t, g_c)
+        _copy3(hs_t, hs_c)
+        _copy2(sres, sr_c)
         if law != 0:
-            _copy2(cq_s, cq_c)
-            _copy2(cqh_s, cqh_c)
+            _copy2(cq_t, cq_c)
+            _copy2(cqh_t, cqh_c)
         _copy1(pH_end, pH_c)
         _copy1(T_end, T_c)
         _copy1(F_new, F_c)

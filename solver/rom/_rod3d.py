@@ -590,7 +590,6 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
     n_z = T_c_all.shape[1]
     Xs = np.empty((R, n, 3))
     qs = np.empty((R, n, 4))
-    fcs = np.empty((R, n))
     Xit = np.empty((R, n, 3))
     qit = np.empty((R, n, 4))
     fct = np.zeros((R, n))
@@ -663,17 +662,20 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
                          gp[GP_JDPH], lnJ, pH_end, lnJ0, lnJ1)
         for z in range(n_z):
             T_end[z] = zone_temperature(T_c[z], T_set[z], tau_T, dt_b)
-        _copy3(Xc, Xs)
-        _copy3(qc, qs)
-        _copy2(fcc, fcs)
-        _copy1(e_c, e_s)
-        _copy2(h_c, h_s)
-        _copy2(g_c, g_s)
-        _copy3(hs_c, hs_s)
-        _copy2(sr_c, sr_s)
+        # base state of the sub-steps: the committed arrays themselves (the kernels only
+        # read a base) until a sub-step short of the step's end converges, then the
+        # private copies *_s; the committed arrays are written once, when the whole step
+        # has converged (a copy of each state array per step instead of three)
+        Xb = Xc
+        qb = qc
+        e_b = e_c
+        h_b = h_c
+        g_b = g_c
+        hs_b = hs_c
+        sr_b = sr_c
+        cq_b = cq_c
+        cqh_b = cqh_c
         if law != 0:                # the lateral state exists for the compliant law only
-            _copy2(cq_c, cq_s)
-            _copy2(cqh_c, cqh_s)
             _copy2(cq_c, cq_t)      # warm start of the lateral solves: this copy's state
         alpha = 0.0
         dalpha = 1.0
@@ -698,34 +700,44 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
                     for k in range(3):
                         s += rod_rot[r, k, i] * (F_c[k] + a1 * (F_new[k] - F_c[k]))
                     Floc[i] = s
-                ok, it = newton(Xs[r], qs[r], Xit[r], qit[r], Xtry, qtry, fct[r], r, n_el, Le,
+                ok, it = newton(Xb[r], qb[r], Xit[r], qit[r], Xtry, qtry, fct[r], r, n_el, Le,
                                 Floc, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zone,
-                                E_inf, decay, gE, Et, e_s, h_s, e_t, h_t,
-                                cq_s, cqh_s, cq_t, cqh_t, pt_cc, law, nu,
+                                E_inf, decay, gE, Et, e_b, h_b, e_t, h_t,
+                                cq_b, cqh_b, cq_t, cqh_t, pt_cc, law, nu,
                                 gp, P, Pu, gi0, gw, gxH, use_table,
                                 sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, Gfac, Ggel,
-                                g_s, g_t, hs_s, hs_t, okind, orad, oc, oa,
+                                g_b, g_t, hs_b, hs_t, okind, orad, oc, oa,
                                 res, rs, Kd, Ku, Kl, dx, S, piv, Cp, dp, opts,
-                                Psi, Lm, st, sres, sr_s, Csec, wk)
+                                Psi, Lm, st, sres, sr_b, Csec, wk)
                 it_total += it
                 if not ok:
                     all_ok = False
                     break
             if all_ok:
-                _copy3(Xit, Xs)
-                _copy3(qit, qs)
-                _copy2(fct, fcs)
-                _copy1(e_t, e_s)
-                _copy2(h_t, h_s)
-                _copy2(g_t, g_s)
-                _copy3(hs_t, hs_s)
-                _copy2(sres, sr_s)
-                if law != 0:
-                    _copy2(cq_t, cq_s)
-                    _copy2(cqh_t, cqh_s)
                 alpha = a1
                 nsub_b += 1
                 dalpha = min(2.0 * dalpha, 1.0)
+                if alpha < 1.0:
+                    # the next sub-step's base: this one's trial state
+                    _copy3(Xit, Xs)
+                    _copy3(qit, qs)
+                    _copy1(e_t, e_s)
+                    _copy2(h_t, h_s)
+                    _copy2(g_t, g_s)
+                    _copy3(hs_t, hs_s)
+                    _copy2(sres, sr_s)
+                    if law != 0:
+                        _copy2(cq_t, cq_s)
+                        _copy2(cqh_t, cqh_s)
+                    Xb = Xs
+                    qb = qs
+                    e_b = e_s
+                    h_b = h_s
+                    g_b = g_s
+                    hs_b = hs_s
+                    sr_b = sr_s
+                    cq_b = cq_s
+                    cqh_b = cqh_s
             else:
                 cuts += 1
                 if cuts > max_cut:
@@ -733,23 +745,24 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
                     break
                 dalpha *= 0.5
                 if law != 0:
-                    _copy2(cq_s, cq_t)
+                    _copy2(cq_b, cq_t)
         conv[b] = not failed
         iters[b] = it_total
         nsub[b] = nsub_b
         if failed:
             continue
-        _copy3(Xs, Xc)
-        _copy3(qs, qc)
-        _copy2(fcs, fcc)
-        _copy1(e_s, e_c)
-        _copy2(h_s, h_c)
-        _copy2(g_s, g_c)
-        _copy3(hs_s, hs_c)
-        _copy2(sr_s, sr_c)
+        # commit the last sub-step's trial state (it matches Xit, qit: ``newton``)
+        _copy3(Xit, Xc)
+        _copy3(qit, qc)
+        _copy2(fct, fcc)
+        _copy1(e_t, e_c)
+        _copy2(h_t, h_c)
+        _copy2(g_t, g_c)
+        _copy3(hs_t, hs_c)
+        _copy2(sres, sr_c)
         if law != 0:
-            _copy2(cq_s, cq_c)
-            _copy2(cqh_s, cqh_c)
+            _copy2(cq_t, cq_c)
+            _copy2(cqh_t, cqh_c)
         _copy1(pH_end, pH_c)
         _copy1(T_end, T_c)
         _copy1(F_new, F_c)
