@@ -34,6 +34,16 @@ gel law's own drained tangent at the cores' state (J ~ 6.4: E 5.2 MPa, nu 0.21) 
 tilts +0.064 deg, like the ROM's bars, while the unloading change stays -0.30 (drained
 tangent at pH 2, J 6.4: E 3.5, nu -0.18; the condensed one with nu 0.25 / 0.1 / -0.2:
 -0.296 / -0.312 / -0.275): ``--scan``, 1 min, ``end_zone_linear3d_scan.json``.
+Curling columns (``--curling``, 2 min, ``end_zone_linear3d_curling.json``: a 1 x 8
+column of the case's frustum cells on the 2 mm mesh, nu_gel 0.25, tilts about the bending
+axis; FEM and ROM from the test reference against the ROM's rod), face minus rod after
+Table 1 / its change on unloading, deg: C1x4d1 FEM -0.054 / -0.807, ROM end zones +0.150
+/ -0.975, linear +0.050 (relaxed wall, E_inf) or +0.179 (60 s wall) / -0.736; C1x4d05
+FEM -0.027 / -0.380, ROM +0.068 / -0.459, linear +0.021 or +0.086 / -0.336 (C1x2d1: the
+same section state as C1x4d1). All scale with the core's offset. The linear boundary
+layer has the ROM's sign after Table 1, not the FEM's (the bars sit near its 60 s-wall
+reading), and 9-12 % less than the FEM's drop: the curling face is a large-strain effect
+in both states, so a linear 3D end zone would not reach the target there either.
 Pattern term (``pattern_rad``: the ROM's piecewise tilt formula fed with the field's
 own per-column region means, minus the face's least-squares tilt): +0.090 /
 +0.028 deg for B2x4 (relaxed / 60 s wall), +0.045 / +0.014 for xi_t 0.5, against the
@@ -227,13 +237,84 @@ def moduli_scan(case="B2x4"):
     return out
 
 
+CURL_CASES = ("C1x4d1", "C1x4d05")
+CURL_MESH_MM = 2.0
+
+
+def _plane_y(X, U, nodes, w):
+    """Mean axial displacement and the weighted least-squares slope du_z/dY."""
+    y = X[nodes, 1] - (w * X[nodes, 1]).sum() / w.sum()
+    uz = U[nodes, 2]
+    return (w * uz).sum() / w.sum(), (w * y * uz).sum() / (w * y * y).sum()
+
+
+def curling_rows(ref_path="tests/data/fem_reference.json", nug=0.25):
+    """Per curling case: the linear face-minus-rod tilt (deg, toward the bend) after
+    Table 1 (relaxed and 60 s wall) and its change on unloading, beside the FEM's and
+    the ROM end zones' (both against the ROM's rod; the FEM time-converged)."""
+    from skfem import Basis, ElementHex1, ElementVector, MeshHex
+    from solver.fem._verify import VTK_TO_SKFEM_HEX
+    from solver.fem.simulate import _face_quads, plane_weights, scene_mesh
+    from solver.materials import smp_modulus_MPa
+    from solver.materials.smp_params import get_smp_preset
+    ref = json.loads(Path(ref_path).read_text())["cases"]
+    E_rel = get_smp_preset(R.SMP).E_inf_MPa
+    E_60, E_cold = (float(smp_modulus_MPa(T, R.SMP)) for T in (360.0, 295.0))
+    rows = []
+    for case in CURL_CASES:
+        spec = R.CASES[case]
+        sc = scenes.curling_block(LOCAL_LV, spec["xi_d"], Lh=1, xi_t_mm=0.0, gel=R.GEL,
+                                  smp=R.SMP)
+        mesh = scene_mesh(sc, CURL_MESH_MM)
+        m = MeshHex(mesh.nodes.T.copy(), np.asarray(mesh.hexes)[:, VTK_TO_SKFEM_HEX].T.copy())
+        basis = Basis(m, ElementVector(ElementHex1()), intorder=3)
+        t1, un = rom_states(case)
+        X, L = mesh.nodes, sc.length_mm
+        zs = [j * sc.h_mm for j in range(3, 6)]
+        lin = {}
+        for tag, Eg, Ew, load in (("table1_relaxed_wall", t1["Eg"], E_rel, t1["Nstar"]),
+                                  ("table1_60s_wall", t1["Eg"], E_60, t1["Nstar"]),
+                                  ("unload_change", un["Eg"], E_cold,
+                                   np.array(un["Nstar"]) - np.array(t1["Nstar"]))):
+            (U, N), = unit_cases(sc, mesh, basis, Eg, nug, Ew)
+            sec = np.array([_plane_y(X, U, *plane_weights(X, _face_quads(mesh, z)))
+                            for z in zs])
+            rod = np.polyval(np.polyfit(zs, sec[:, 1], 1), L)
+            face = _plane_y(X, U, *plane_weights(X, _face_quads(mesh, L)))[1]
+            # the eccentric eigenstrain bends the column itself: its sign orients the tilt
+            lin[tag] = math.degrees((face - rod) * load[0] / N[0] * math.copysign(1.0, sec[-1, 1]))
+        f1 = ref[case]["table1"]["angle_deg_converged"] - t1["rod"]
+        fu = ref[case]["unload"]["angle_deg_converged"] - un["rod"]
+        row = dict(case=case, fem=dict(table1=f1, unload_change=fu - f1),
+                   rom_end_zones=dict(table1=t1["face"] - t1["rod"],
+                                      unload_change=(un["face"] - un["rod"]) -
+                                      (t1["face"] - t1["rod"])),
+                   linear3d=lin, nu_gel=nug, mesh_mm=CURL_MESH_MM)
+        print(f"{case}: face - rod after Table 1 FEM {f1:+.3f}, ROM {row['rom_end_zones']['table1']:+.3f}, "
+              f"linear {lin['table1_relaxed_wall']:+.3f} (relaxed wall) / "
+              f"{lin['table1_60s_wall']:+.3f} (60 s); change on unloading FEM "
+              f"{fu - f1:+.3f}, ROM {row['rom_end_zones']['unload_change']:+.3f}, linear "
+              f"{lin['unload_change']:+.3f} deg", flush=True)
+        rows.append(row)
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="experiments/results/end_zone_linear3d.json")
     ap.add_argument("--fem-cache", default="experiments/results/rom_vs_fem_fem_cache.json")
+    ap.add_argument("--curling", action="store_true",
+                    help="only the curling columns (curling_rows)")
     ap.add_argument("--scan", action="store_true",
                     help="only the gel-moduli sensitivity of the 2 x 4 block (moduli_scan)")
     args = ap.parse_args(argv)
+    if args.curling:
+        rows = curling_rows()
+        out = Path(args.out).with_name("end_zone_linear3d_curling.json")
+        out.write_text(json.dumps(dict(command="python -m experiments.end_zone_linear3d "
+                                               "--curling", rows=rows), indent=1))
+        print(f"wrote {out}")
+        return rows
     if args.scan:
         rows = moduli_scan()
         out = Path(args.out).with_name("end_zone_linear3d_scan.json")
