@@ -235,7 +235,7 @@ def _without_lateral(args_cl, q_c, q_t):
                     use_table, xH, nu, law, nhc):
         # the converged values a core keeps (its trial state): s, slope and stresses
         return (True, s0, 0.01 * lam, 0.1 * lam, 8.6, 0.05, 0.0, 0.05 * lam, 0.1, 0.2, 1.0,
-                0.1, 0.1)
+                0.1, 0.1, 1.0 - 0.35 * (lam - 1.0))
 
     ns["_stub_point"] = _stub_point
     exec(compile(src, "<sections_cl without lateral solve>", "exec"), ns)

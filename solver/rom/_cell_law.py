@@ -177,7 +177,8 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     dW'_lam/dlam along the lateral solution, dW'_lam/ds). W'_lam is the gel's own
     axial stress; the rest of Pi_lam, Pi_lam - W'_lam, is the wall's Poisson force (its
     in-plane field's energy change with lam, and the gel pressure's work on the wall's
-    Poisson contraction).
+    Poisson contraction). Last: the wall's free contraction tau(lam) (``free_tau``'s value
+    wherever the solve succeeds; 1 where it fails).
 
     ``Et`` is the wall's tangent modulus of the step and C0 the history part of the hoop
     stress: Q = Et k11 gamma + C0. ``s0`` the start value of s. Newton stops when the
@@ -196,7 +197,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     vmin = -gp[GP_LNLAM03] + A_MIN_EXCESS       # J > 1
     okt, tau, taup, taupp = wall_tau(lam, nu, law)
     if not okt:
-        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0
+        return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0
     itau = 1.0 / tau
     nh = law == LAW_NH
     gl = 0.0
@@ -229,7 +230,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
             bad = not (v > vmin)
         if bad:
             if it == 0:
-                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0
+                return False, s0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0
             s = 0.5 * (s + s_prev)     # back toward the last valid iterate
             continue
         P, Pv = _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp)
@@ -250,7 +251,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         R = Wa * As + Q * gs
         Pss = Waa * As * As + 2.0 * Wa + kE * gs * gs + Q * gss
         if not (Pss > 0.0):
-            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0
+            return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0
         ds = -R / Pss
         if ds > S_STEP:
             ds = S_STEP
@@ -262,7 +263,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         s_prev = s
         s += ds
     if not ok:
-        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0
+        return False, s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0
     ds_last = ds
     # resultant and condensed tangent at the converged s (values of the last evaluation)
     ts = tau + s
@@ -283,7 +284,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
            Wa * (2.0 * taup * taup + At * taupp) + Wll + kE * gl * gl + Q * gll)
     return (True, s + ds_last, gam + gs * ds_last, Pl + Psl * ds_last,
             Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last, gl, gs, Pss,
-            Wll + Wal * At * (taup - Psl / Pss), Wal * At)
+            Wll + Wal * At * (taup - Psl / Pss), Wal * At, tau)
 
 
 @njit(cache=True, inline="always")
@@ -444,7 +445,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     if not (abs(s0) < 2.0):
                         s0 = q_old[p, 1]
                     (ok, sl, gam, grp_sg, grp_Pcond, slope, _, Wl, grp_gl, grp_gs,
-                     grp_Pss, dWl, grp_WalAt) = gel_cell_point(
+                     grp_Pss, dWl, grp_WalAt, tb) = gel_cell_point(
                         lam_bar, s0, k11, pt_cc[p, 1], pt_cc[p, 2], pt_cc[p, 3], Et[z], C0,
                         gp, i0, gw[c, 0], gw[c, 1], gw[c, 2], gw[c, 3], PI, PIv, use_table,
                         gxH[c], nu, law, pt_cc[p, 13:20])
@@ -465,7 +466,8 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     # the wall's Poisson force acts at its in-plane stress centroid, off
                     # the core's centre in an eccentric or unequal row (module doc,
                     # "Poisson force"); residual only, like the lever arms
-                    tb = free_tau(lam_bar, nu, law)
+                    if not ok:
+                        tb = free_tau(lam_bar, nu, law)
                     sgm = sl / tb
                     if law == LAW_NH:
                         # offsets from the exact gel-filled section, finite at sigma 0
