@@ -54,7 +54,7 @@ ROM_SUBSTEPS = 24
 #: curling column and the 2 x 2 block's tip after unloading sit at the edge. Session 12
 #: made the end zones independent of the sub-step count (their relief modulus at the
 #: wall's E_eff, not the step's algorithmic one) and the references time-converged; the
-#: step's modulus at 24 sub-steps would leave three of these six (variant step-tangent).
+#: step's modulus at 24 sub-steps would leave three of the first six (variant step-tangent).
 #: The curling columns' Table 1 miss scales with the core's offset (+0.15 deg of end-zone
 #: tilt at xi_d 1 mm, +0.07 at 0.5 mm, where the FEM's face sits 0.03-0.06 deg below the
 #: rod); the 2-layer column is end zones only (rod alone +6.7 % after Table 1) and its
