@@ -282,7 +282,8 @@ def curling_rows(ref_path="tests/data/fem_reference.json", nug=0.25):
             rod = np.polyval(np.polyfit(zs, sec[:, 1], 1), L)
             face = _plane_y(X, U, *plane_weights(X, _face_quads(mesh, L)))[1]
             # the eccentric eigenstrain bends the column itself: its sign orients the tilt
-            lin[tag] = math.degrees((face - rod) * load[0] / N[0] * math.copysign(1.0, sec[-1, 1]))
+            lin[tag] = math.degrees((face - rod) * load[0] / N[0]
+                                    * math.copysign(1.0, sec[-1, 1]))
         f1 = ref[case]["table1"]["angle_deg_converged"] - t1["rod"]
         fu = ref[case]["unload"]["angle_deg_converged"] - un["rod"]
         row = dict(case=case, fem=dict(table1=f1, unload_change=fu - f1),
@@ -290,10 +291,11 @@ def curling_rows(ref_path="tests/data/fem_reference.json", nug=0.25):
                                       unload_change=(un["face"] - un["rod"]) -
                                       (t1["face"] - t1["rod"])),
                    linear3d=lin, nu_gel=nug, mesh_mm=CURL_MESH_MM)
-        print(f"{case}: face - rod after Table 1 FEM {f1:+.3f}, ROM {row['rom_end_zones']['table1']:+.3f}, "
+        rz = row["rom_end_zones"]
+        print(f"{case}: face - rod after Table 1 FEM {f1:+.3f}, ROM {rz['table1']:+.3f}, "
               f"linear {lin['table1_relaxed_wall']:+.3f} (relaxed wall) / "
               f"{lin['table1_60s_wall']:+.3f} (60 s); change on unloading FEM "
-              f"{fu - f1:+.3f}, ROM {row['rom_end_zones']['unload_change']:+.3f}, linear "
+              f"{fu - f1:+.3f}, ROM {rz['unload_change']:+.3f}, linear "
               f"{lin['unload_change']:+.3f} deg", flush=True)
         rows.append(row)
     return rows

@@ -159,7 +159,8 @@ TIME_SPLITS = (8, 16)
 #: columns 1.5 mm: 634 / 267 s) take their time correction from their coarser mesh;
 #: TIME_MESH_CHECK: cases whose time study also runs on their coarser mesh, to measure
 #: how much the correction depends on the mesh
-TIME_MESH = {"C1x4d1": "1.5/gr3", "C1x4d05": "1.5/gr3", "C1x2d1": "1.5/gr3", "B1x4": 2.0, "B1x8": 2.0}
+TIME_MESH = {"C1x4d1": "1.5/gr3", "C1x4d05": "1.5/gr3", "C1x2d1": "1.5/gr3", "B1x4": 2.0,
+             "B1x8": 2.0}
 TIME_MESH_CHECK = ("B2x2",)
 ROM_SUBSTEPS = 48
 PROTO_NAMES = ("table1", "unload")
