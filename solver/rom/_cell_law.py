@@ -451,6 +451,7 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                         gxH[c], nu, law, pt_cc[p, 13:20])
                     if not ok:
                         nbad += 1
+                        tb = free_tau(lam_bar, nu, law)
                         sl = q_old[p, 1]
                         gam = g_o
                         grp_sg = 0.0
@@ -466,8 +467,6 @@ def sections_cl(g0, n_el, st, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, cell_zo
                     # the wall's Poisson force acts at its in-plane stress centroid, off
                     # the core's centre in an eccentric or unequal row (module doc,
                     # "Poisson force"); residual only, like the lever arms
-                    if not ok:
-                        tb = free_tau(lam_bar, nu, law)
                     sgm = sl / tb
                     if law == LAW_NH:
                         # offsets from the exact gel-filled section, finite at sigma 0

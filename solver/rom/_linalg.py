@@ -143,6 +143,22 @@ def _copy3(src, dst):
                 dst[i, j, k] = src[i, j, k]
 
 
+@njit(cache=True, inline="always")
+def copy_material_state(e, h, g, hs, sr, cq, cqh, e_d, h_d, g_d, hs_d, sr_d, cq_d, cqh_d,
+                        law):
+    """One copy's material state (SMP fibres, shear, section resultants and, for the
+    compliant law (law != 0), the cores' lateral state) into the *_d arrays: the batch
+    kernels' sub-step base and commit."""
+    _copy1(e, e_d)
+    _copy2(h, h_d)
+    _copy2(g, g_d)
+    _copy3(hs, hs_d)
+    _copy2(sr, sr_d)
+    if law != 0:
+        _copy2(cq, cq_d)
+        _copy2(cqh, cqh_d)
+
+
 @njit(cache=True)
 def dot_nodes(a, b, n, nd):
     """sum over nodes 1..n-1 and DOFs of a * b (virtual work of an increment)."""

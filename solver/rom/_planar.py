@@ -34,7 +34,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve, dot_nodes, line_search_next
+from ._linalg import (_copy1, _copy2, block_tridiag_solve, copy_material_state,
+                      dot_nodes, line_search_next)
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
                        zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
@@ -423,14 +424,8 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
                 if alpha < 1.0:
                     # the next sub-step's base: this one's trial state
                     _copy2(Qit, Qs)
-                    _copy1(e_t, e_s)
-                    _copy2(h_t, h_s)
-                    _copy2(g_t, g_s)
-                    _copy3(hs_t, hs_s)
-                    _copy2(sres, sr_s)
-                    if law != 0:
-                        _copy2(cq_t, cq_s)
-                        _copy2(cqh_t, cqh_s)
+                    copy_material_state(e_t, h_t, g_t, hs_t, sres, cq_t, cqh_t, e_s, h_s,
+                                        g_s, hs_s, sr_s, cq_s, cqh_s, law)
                     Qb = Qs
                     e_b = e_s
                     h_b = h_s
@@ -456,14 +451,8 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
         for i in range(n):
             for a in range(3):
                 Qc[0, i, a] = Qit[i, a]
-        _copy1(e_t, e_c)
-        _copy2(h_t, h_c)
-        _copy2(g_t, g_c)
-        _copy3(hs_t, hs_c)
-        _copy2(sres, sr_c)
-        if law != 0:
-            _copy2(cq_t, cq_c)
-            _copy2(cqh_t, cqh_c)
+        copy_material_state(e_t, h_t, g_t, hs_t, sres, cq_t, cqh_t, e_c, h_c, g_c, hs_c,
+                            sr_c, cq_c, cqh_c, law)
         _copy1(pH_end, pH_c)
         _copy1(T_end, T_c)
         _copy1(F_new, F_c)

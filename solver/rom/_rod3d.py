@@ -40,7 +40,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ._linalg import _copy1, _copy2, _copy3, block_tridiag_solve, dot_nodes, line_search_next
+from ._linalg import (_copy1, _copy2, _copy3, block_tridiag_solve, copy_material_state,
+                      dot_nodes, line_search_next)
 from ._cell_law import sections_cl
 from ._planar import (OP_DPEN, OP_EQUIL, OP_FREF, OP_KPEN, OP_LAW, OP_LREF, OP_MAXCUT,
                       OP_MAXIT, OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL, material_work_arrays)
@@ -721,14 +722,8 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
                     # the next sub-step's base: this one's trial state
                     _copy3(Xit, Xs)
                     _copy3(qit, qs)
-                    _copy1(e_t, e_s)
-                    _copy2(h_t, h_s)
-                    _copy2(g_t, g_s)
-                    _copy3(hs_t, hs_s)
-                    _copy2(sres, sr_s)
-                    if law != 0:
-                        _copy2(cq_t, cq_s)
-                        _copy2(cqh_t, cqh_s)
+                    copy_material_state(e_t, h_t, g_t, hs_t, sres, cq_t, cqh_t, e_s, h_s,
+                                        g_s, hs_s, sr_s, cq_s, cqh_s, law)
                     Xb = Xs
                     qb = qs
                     e_b = e_s
@@ -755,14 +750,8 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
         _copy3(Xit, Xc)
         _copy3(qit, qc)
         _copy2(fct, fcc)
-        _copy1(e_t, e_c)
-        _copy2(h_t, h_c)
-        _copy2(g_t, g_c)
-        _copy3(hs_t, hs_c)
-        _copy2(sres, sr_c)
-        if law != 0:
-            _copy2(cq_t, cq_c)
-            _copy2(cqh_t, cqh_c)
+        copy_material_state(e_t, h_t, g_t, hs_t, sres, cq_t, cqh_t, e_c, h_c, g_c, hs_c,
+                            sr_c, cq_c, cqh_c, law)
         _copy1(pH_end, pH_c)
         _copy1(T_end, T_c)
         _copy1(F_new, F_c)
