@@ -25,7 +25,7 @@ thread CPU time, best of 5:
   solve replaced by its result (compliant law only; the cost of everything else);
 * ``kinematics``, ``elements``, ``elements+tangent``, ``block solve``: from
   ``bench_rom.profile`` (single calls from Python, so each carries ~1 us of call);
-* ``step (measured)``: the kernel's median over 65 steps, best of 3 runs of 65 (bench_rom's
+* ``step (measured)``: the kernel's median over 60 steps, best of 3 runs of 60 (bench_rom's
   ``kernel``). This machine has slow phases of tens of seconds (2 x the time), so every
   piece is a best of several.
 
@@ -48,6 +48,7 @@ from numba import njit
 from experiments.bench_rom import SCENES, _policy, profile
 from morph_env.presets import SECTION_LAW
 from solver.rom import RomModel, _cell_law, _rod3d, _section, _stimulus
+from solver.rom._linalg import _copy2
 from solver.rom._gel_fiber import GP_G, GP_JDPH, GP_JPH0, GP_LAM0
 
 N_WARM = 20
@@ -56,23 +57,15 @@ N_LOOP = 2000
 
 @njit
 def _loop_sections(n, law, reset, q_c, q_t, args_cl, args_conf):
+    """n section evaluations; ``reset``: the lateral trial state reset to the committed
+    one before each (law 1) or the reset alone (law -1)."""
     for _ in range(n):
         if reset:
-            for i in range(q_c.shape[0]):
-                for j in range(q_c.shape[1]):
-                    q_t[i, j] = q_c[i, j]
+            _copy2(q_c, q_t)
         if law == 1:
             _cell_law.sections_cl(*args_cl)
-        else:
+        elif law == 0:
             _section.sections(*args_conf)
-
-
-@njit
-def _loop_reset(n, q_c, q_t):
-    for _ in range(n):
-        for i in range(q_c.shape[0]):
-            for j in range(q_c.shape[1]):
-                q_t[i, j] = q_c[i, j]
 
 
 @njit
@@ -132,32 +125,6 @@ def breakdown(scene, law, dt=600.0, seed=0):
     for k in range(N_WARM):
         m.step(pH[k], T[k], dt)
     out = {}
-    # the whole step, as bench_rom's kernel column (replayed on a copy of the state)
-    conv, it, ns = np.zeros(1, np.bool_), np.zeros(1, np.int64), np.zeros(1, np.int64)
-    act, off = np.ones(1, np.bool_), np.zeros(1, np.bool_)
-    dtv, F = np.full(1, dt), np.zeros((1, 3))
-    probe = RomModel(scene, batch_size=1, elements_per_unit=1, section_law=law)
-    for k in range(N_WARM):
-        probe.step(pH[k], T[k], dt)
-    tick = _timer_cost()
-    meds = []
-    for rep in range(3):
-        ts = []
-        for k in range(N_WARM + 65 * rep, N_WARM + 65 * (rep + 1)):
-            t0 = time.thread_time()
-            probe._run(pH[k], T[k], dtv, F, act, conv, it, ns)
-            ts.append(time.thread_time() - t0)
-        meds.append(np.median(ts))
-    out["step (measured)"] = (float(min(meds)) - tick) * 1e6
-    meds = []
-    for rep in range(3):
-        ts = []
-        for k in range(200):
-            t0 = time.thread_time()
-            m._run(pH[N_WARM], T[N_WARM], dtv, F, off, conv, it, ns)
-            ts.append(time.thread_time() - t0)
-        meds.append(np.median(ts))
-    out["call + work arrays"] = (float(min(meds)) - tick) * 1e6
     # the next step's stimulus, as batch_step sets it up
     s, nc, nz, nb = m.sec, m.n_cells, m.n_zones, m.nb
     pH_end, lnJ0, lnJ1 = np.zeros(nc), np.zeros(nc), np.zeros(nc)
@@ -187,13 +154,37 @@ def breakdown(scene, law, dt=600.0, seed=0):
     args_conf = common + (decay, gE, Et, e_c, h_c, e_t, h_t, m.gp, m.P, m.Pu, gi0, gw, gxH,
                           True) + sh
     lawi = 1 if law == "compliant" else 0
-    reset = _best(lambda n: _loop_reset(n, q_c, q_t))
+    reset = _best(lambda n: _loop_sections(n, -1, True, q_c, q_t, args_cl, args_conf))
     out["sections, first evaluation"] = _best(
         lambda n: _loop_sections(n, lawi, True, q_c, q_t, args_cl, args_conf)) - reset
     out["sections, converged"] = _best(
         lambda n: _loop_sections(n, lawi, False, q_c, q_t, args_cl, args_conf))
     if law == "compliant":
-        out["sections without the lateral solve"] = _without_lateral(args_cl, q_c, q_t)
+        out["sections without the lateral solve"] = _without_lateral(args_cl)
+    # the whole step, as bench_rom's kernel column (the model's arrays timed above are
+    # views of its state: every piece is measured before these steps move it on)
+    conv, it, ns = np.zeros(1, np.bool_), np.zeros(1, np.int64), np.zeros(1, np.int64)
+    act, off = np.ones(1, np.bool_), np.zeros(1, np.bool_)
+    dtv, F = np.full(1, dt), np.zeros((1, 3))
+    tick = _timer_cost()
+    meds = []
+    for rep in range(3):
+        ts = []
+        for k in range(200):
+            t0 = time.thread_time()
+            m._run(pH[N_WARM], T[N_WARM], dtv, F, off, conv, it, ns)
+            ts.append(time.thread_time() - t0)
+        meds.append(np.median(ts))
+    out["call + work arrays"] = (float(min(meds)) - tick) * 1e6
+    meds = []
+    for rep in range(3):
+        ts = []
+        for k in range(N_WARM + 60 * rep, N_WARM + 60 * (rep + 1)):
+            t0 = time.thread_time()
+            m._run(pH[k], T[k], dtv, F, act, conv, it, ns)
+            ts.append(time.thread_time() - t0)
+        meds.append(np.median(ts))
+    out["step (measured)"] = (float(min(meds)) - tick) * 1e6
     prof = profile(scene, 1, section_law=law)
     for k in ("kinematics", "elements", "elements+tangent", "block solve"):
         if k in prof:
@@ -220,7 +211,7 @@ def _n_cores(s):
     return n
 
 
-def _without_lateral(args_cl, q_c, q_t):
+def _without_lateral(args_cl):
     """The converged section evaluation with every lateral solve replaced by its result:
     ``gel_cell_point`` swapped for a look-up of the values it returned (a copy of
     ``sections_cl`` compiled against the stub)."""
