@@ -128,9 +128,10 @@ def superposed(sc, mesh, basis, Eg, nug, Ew, load):
     return cs, np.linalg.solve(M, np.asarray(load, float))
 
 
-def _plane(X, U, nodes, w):
-    """Mean axial displacement and the weighted least-squares slope du_z/dX."""
-    x = X[nodes, 0] - (w * X[nodes, 0]).sum() / w.sum()
+def _plane(X, U, nodes, w, axis=0):
+    """Mean axial displacement and the weighted least-squares slope du_z/dX (axis 1:
+    du_z/dY)."""
+    x = X[nodes, axis] - (w * X[nodes, axis]).sum() / w.sum()
     uz = U[nodes, 2]
     return (w * uz).sum() / w.sum(), (w * x * uz).sum() / (w * x * x).sum()
 
@@ -241,13 +242,6 @@ CURL_CASES = ("C1x4d1", "C1x4d05")
 CURL_MESH_MM = 2.0
 
 
-def _plane_y(X, U, nodes, w):
-    """Mean axial displacement and the weighted least-squares slope du_z/dY."""
-    y = X[nodes, 1] - (w * X[nodes, 1]).sum() / w.sum()
-    uz = U[nodes, 2]
-    return (w * uz).sum() / w.sum(), (w * y * uz).sum() / (w * y * y).sum()
-
-
 def curling_rows(ref_path="tests/data/fem_reference.json", nug=0.25):
     """Per curling case: the linear face-minus-rod tilt (deg, toward the bend) after
     Table 1 (relaxed and 60 s wall) and its change on unloading, beside the FEM's and
@@ -277,10 +271,10 @@ def curling_rows(ref_path="tests/data/fem_reference.json", nug=0.25):
                                   ("unload_change", un["Eg"], E_cold,
                                    np.array(un["Nstar"]) - np.array(t1["Nstar"]))):
             (U, N), = unit_cases(sc, mesh, basis, Eg, nug, Ew)
-            sec = np.array([_plane_y(X, U, *plane_weights(X, _face_quads(mesh, z)))
+            sec = np.array([_plane(X, U, *plane_weights(X, _face_quads(mesh, z)), axis=1)
                             for z in zs])
             rod = np.polyval(np.polyfit(zs, sec[:, 1], 1), L)
-            face = _plane_y(X, U, *plane_weights(X, _face_quads(mesh, L)))[1]
+            face = _plane(X, U, *plane_weights(X, _face_quads(mesh, L)), axis=1)[1]
             # the eccentric eigenstrain bends the column itself: its sign orients the tilt
             lin[tag] = math.degrees((face - rod) * load[0] / N[0]
                                     * math.copysign(1.0, sec[-1, 1]))
