@@ -1,7 +1,7 @@
 """Multi-core batch stepping: the batch split into contiguous chunks, one per thread.
 
 Each chunk runs the serial ``batch_step`` of its kernel on views of the batched
-arrays (its own work arrays are allocated inside), so every copy's arithmetic is the
+arrays, with its own row of the work buffers (wbuf, ibuf: one row per chunk), so every copy's arithmetic is the
 serial one and results are bit-identical to ``batch_step`` on the whole batch.
 """
 from numba import njit, prange
@@ -13,7 +13,7 @@ from . import _planar, _rod3d
 def planar_chunks(nchunks, Q, e, h, g, hs, sr, cq, cqh, pHc, Tc, Fc, t, pHb, Ts, dt, Fn,
                   act, n_el, Le, iu, pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, sh_off,
                   sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, pt_cc, cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE,
-                  ptau, opts, conv, iters, nsub):
+                  ptau, opts, conv, iters, nsub, wbuf, ibuf):
     B = Q.shape[0]
     for c in prange(nchunks):
         a = c * B // nchunks
@@ -24,14 +24,14 @@ def planar_chunks(nchunks, Q, e, h, g, hs, sr, cq, cqh, pHc, Tc, Fc, t, pHb, Ts,
                            pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw,
                            sh_Jg, pt_cc, cell_zone,
                            cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts, conv[a:b],
-                           iters[a:b], nsub[a:b])
+                           iters[a:b], nsub[a:b], wbuf[c], ibuf[c])
 
 
 @njit(parallel=True, cache=True)
 def rod3d_chunks(nchunks, X, q, fc, e, h, g, hs, sr, cq, cqh, pHc, Tc, Fc, t, pHb, Ts, dt,
                  Fn, act, n_el, Le, pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, sh_off,
                  sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg, pt_cc, cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
-                 rod_rot, okind, orad, oc, oa, conv, iters, nsub):
+                 rod_rot, okind, orad, oc, oa, conv, iters, nsub, wbuf, ibuf):
     B = X.shape[0]
     for c in prange(nchunks):
         a = c * B // nchunks
@@ -42,4 +42,4 @@ def rod3d_chunks(nchunks, X, q, fc, e, h, g, hs, sr, cq, cqh, pHc, Tc, Fc, t, pH
                           pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag, sh_Jw, sh_Jg,
                           pt_cc, cell_zone,
                           cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts, rod_rot, okind, orad,
-                          oc, oa, conv[a:b], iters[a:b], nsub[a:b])
+                          oc, oa, conv[a:b], iters[a:b], nsub[a:b], wbuf[c], ibuf[c])

@@ -21,7 +21,7 @@ are written only when its whole step has converged: the first sub-step reads the
 base (the kernels never write a base), a later one reads private copies of the previous
 sub-step's result, and the last sub-step's trial state is committed directly (one copy
 of each state array per step instead of three, same results to the bit). Work arrays are
-allocated once per ``batch_step`` call; the hot loops make no calls with array
+views of the model's preallocated buffers (``_workspace``); the hot loops make no calls with array
 arguments per fibre (a non-inlined call costs ~10 ns per array in reference counting).
 Node 0 is clamped (bottom face of layer 0); a dead tip force acts at the last node.
 
@@ -36,6 +36,7 @@ from numba import njit
 
 from ._linalg import (_copy1, _copy2, block_tridiag_solve, copy_material_state,
                       dot_nodes, line_search_next)
+from ._workspace import material_size, material_views, take1, take2, take3
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
                        zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
@@ -280,21 +281,11 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
 
 
 @njit(cache=True)
-def material_work_arrays(e_c_all, h_c_all, g_c_all, hs_c_all, cq_c_all, cqh_c_all):
-    """Sub-step base (``*_s``) and trial (``*_t``) copies of one copy's material state,
-    shaped like the committed arrays (axis 0 of each is the batch). The trial arrays
-    start at zero: gel-only points never write their SMP state, wall points never a
-    lateral state."""
-    n_pts = e_c_all.shape[1]
-    nb = h_c_all.shape[2]
-    n_g = g_c_all.shape[1]
-    n_sh = hs_c_all.shape[1]
-    n_cq = cq_c_all.shape[2]
-    n_cqh = cqh_c_all.shape[2]
-    return (np.empty(n_pts), np.zeros(n_pts), np.empty((n_pts, nb)), np.zeros((n_pts, nb)),
-            np.empty((n_g, 3)), np.zeros((n_g, 3)), np.empty((n_sh, 3, nb)),
-            np.zeros((n_sh, 3, nb)), np.empty((n_pts, n_cq)), np.zeros((n_pts, n_cq)),
-            np.empty((n_pts, n_cqh)), np.zeros((n_pts, n_cqh)))
+def work_sizes(n, n_pts, nb, n_g, n_sh, n_cq, n_cqh, n_cells, n_z):
+    """(floats, ints) of ``batch_step``'s work buffers (n: nodes)."""
+    nf = (material_size(n_pts, nb, n_g, n_sh, n_cq, n_cqh) + 3 * 3 * n + 9 * n_cells
+          + (3 + 2 * nb) * n_z + 4 * 3 * n + 4 * 9 * n + 3 * 6 * n_g + 36 * n_g + 9)
+    return nf, n_cells + 3
 
 
 @njit(cache=True)
@@ -304,46 +295,56 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
                n_el, Le, iu,
                pt_off, pt_u, pt_y0, pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag,
                sh_Jw, sh_Jg, pt_cc, cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
-               conv, iters, nsub):
+               conv, iters, nsub, wbuf, ibuf):
     """One step for every active copy b of the leading batch axis (sub-steps with
-    cut-back; a copy's committed arrays change only when its whole step converged)."""
+    cut-back; a copy's committed arrays change only when its whole step converged).
+    wbuf, ibuf: float and int work buffers (``_workspace``; zero where never written)."""
     B = Qc_all.shape[0]
     n = n_el + 1
+    n_pts = e_c_all.shape[1]
     nb = h_c_all.shape[2]
     n_g = g_c_all.shape[1]
+    n_sh = hs_c_all.shape[1]
+    n_cq = cq_c_all.shape[2]
+    n_cqh = cqh_c_all.shape[2]
     n_cells = pH_c_all.shape[1]
     n_z = T_c_all.shape[1]
-    Qs = np.empty((n, 3))
-    Qit = np.empty((n, 3))
-    Qtry = np.empty((n, 3))
-    (e_s, e_t, h_s, h_t, g_s, g_t, hs_s, hs_t, cq_s, cq_t, cqh_s,
-     cqh_t) = material_work_arrays(e_c_all, h_c_all, g_c_all, hs_c_all, cq_c_all, cqh_c_all)
-    pH_end = np.empty(n_cells)
-    lnJ0 = np.empty(n_cells)
-    lnJ1 = np.empty(n_cells)
-    pH_sub = np.empty(n_cells)
-    gi0 = np.empty(n_cells, dtype=np.int64)
-    gw = np.empty((n_cells, 4))
-    gxH = np.empty(n_cells)
-    T_end = np.empty(n_z)
-    dxi = np.empty(n_z)
-    decay = np.empty((n_z, nb))
-    gE = np.empty((n_z, nb))
-    Et = np.empty(n_z)
-    res = np.empty((n, 3))
-    rs = np.empty((n, 3))
-    Kd = np.empty((n, 3, 3))
-    Ku = np.empty((n, 3, 3))
-    Kl = np.empty((n, 3, 3))
-    st = np.zeros((n_g, 6))
-    sres = np.empty((n_g, 6))
-    sr_s = np.empty((n_g, 6))
-    Csec = np.empty((n_g, 6, 6))
-    dx = np.empty((n, 3))
-    S = np.empty((3, 3))
-    piv = np.empty(3, dtype=np.int64)
-    Cp = np.empty((n, 3, 3))
-    dp = np.empty((n, 3))
+    nf, ni = work_sizes(n, n_pts, nb, n_g, n_sh, n_cq, n_cqh, n_cells, n_z)
+    if wbuf.shape[0] < nf:
+        wbuf = np.zeros(nf)
+    if ibuf.shape[0] < ni:
+        ibuf = np.zeros(ni, dtype=np.int64)
+    Qs, o = take2(wbuf, 0, n, 3)
+    Qit, o = take2(wbuf, o, n, 3)
+    Qtry, o = take2(wbuf, o, n, 3)
+    (e_s, e_t, h_s, h_t, g_s, g_t, hs_s, hs_t, cq_s, cq_t, cqh_s, cqh_t,
+     o) = material_views(wbuf, o, n_pts, nb, n_g, n_sh, n_cq, n_cqh)
+    pH_end, o = take1(wbuf, o, n_cells)
+    lnJ0, o = take1(wbuf, o, n_cells)
+    lnJ1, o = take1(wbuf, o, n_cells)
+    pH_sub, o = take1(wbuf, o, n_cells)
+    gw, o = take2(wbuf, o, n_cells, 4)
+    gxH, o = take1(wbuf, o, n_cells)
+    T_end, o = take1(wbuf, o, n_z)
+    dxi, o = take1(wbuf, o, n_z)
+    decay, o = take2(wbuf, o, n_z, nb)
+    gE, o = take2(wbuf, o, n_z, nb)
+    Et, o = take1(wbuf, o, n_z)
+    res, o = take2(wbuf, o, n, 3)
+    rs, o = take2(wbuf, o, n, 3)
+    Kd, o = take3(wbuf, o, n, 3, 3)
+    Ku, o = take3(wbuf, o, n, 3, 3)
+    Kl, o = take3(wbuf, o, n, 3, 3)
+    st, o = take2(wbuf, o, n_g, 6)        # its out-of-plane strains stay zero
+    sres, o = take2(wbuf, o, n_g, 6)
+    sr_s, o = take2(wbuf, o, n_g, 6)
+    Csec, o = take3(wbuf, o, n_g, 6, 6)
+    dx, o = take2(wbuf, o, n, 3)
+    S, o = take2(wbuf, o, 3, 3)
+    Cp, o = take3(wbuf, o, n, 3, 3)
+    dp, o = take2(wbuf, o, n, 3)
+    gi0, oi = take1(ibuf, 0, n_cells)
+    piv, oi = take1(ibuf, oi, 3)
     equil = opts[OP_EQUIL] != 0.0
     use_table = opts[OP_TABLE] != 0.0
     tau_T = opts[OP_TAUT]

@@ -43,8 +43,9 @@ from numba import njit
 from ._linalg import (_copy1, _copy2, _copy3, block_tridiag_solve, copy_material_state,
                       dot_nodes, line_search_next)
 from ._cell_law import sections_cl
+from ._workspace import material_size, material_views, take1, take2, take3
 from ._planar import (OP_DPEN, OP_EQUIL, OP_FREF, OP_KPEN, OP_LAW, OP_LREF, OP_MAXCUT,
-                      OP_MAXIT, OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL, material_work_arrays)
+                      OP_MAXIT, OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL)
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
                        zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
@@ -574,14 +575,24 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
 
 
 @njit(cache=True)
+def work_sizes(R, n, n_pts, nb, n_g, n_sh, n_cq, n_cqh, n_cells, n_z):
+    """(floats, ints) of ``batch_step``'s work buffers (R rods of n nodes)."""
+    nf = (material_size(n_pts, nb, n_g, n_sh, n_cq, n_cqh) + R * n * 15 + 7 * n
+          + 9 * n_cells + (3 + 2 * nb) * n_z + 4 * 6 * n + 4 * 36 * n + 36 + 3
+          + 12 * n_g + 3 * 6 * n_g + 36 * n_g + N_WK * 3 * NC)
+    return nf, n_cells + 6
+
+
+@njit(cache=True)
 def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all,
                cq_c_all, cqh_c_all, pH_c_all, T_c_all, F_c_all, t_c,
                pH_bath_all, T_set_all, dt, F_new_all, active, n_el, Le,
                pt_off, pt_x, pt_y, pt_ws, pt_wg, pt_cell, sh_off, sh_cell, sh_As, sh_Ag,
                sh_Jw, sh_Jg, pt_cc, cell_zone, cell_tau, gp, P, Pu, lnJ, sp, pE, ptau, opts,
-               rod_rot, okind, orad, oc, oa, conv, iters, nsub):
+               rod_rot, okind, orad, oc, oa, conv, iters, nsub, wbuf, ibuf):
     """One step for every active copy b of the leading batch axis (sub-steps with
-    cut-back; a copy's committed arrays change only when its whole step converged)."""
+    cut-back; a copy's committed arrays change only when its whole step converged).
+    wbuf, ibuf: float and int work buffers (``_workspace``; zero where never written)."""
     B = Xc_all.shape[0]
     R = Xc_all.shape[1]
     n = n_el + 1
@@ -589,45 +600,54 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
     n_g = g_c_all.shape[1]
     n_cells = pH_c_all.shape[1]
     n_z = T_c_all.shape[1]
-    Xs = np.empty((R, n, 3))
-    qs = np.empty((R, n, 4))
-    Xit = np.empty((R, n, 3))
-    qit = np.empty((R, n, 4))
-    fct = np.zeros((R, n))
-    Xtry = np.empty((n, 3))
-    qtry = np.empty((n, 4))
-    (e_s, e_t, h_s, h_t, g_s, g_t, hs_s, hs_t, cq_s, cq_t, cqh_s,
-     cqh_t) = material_work_arrays(e_c_all, h_c_all, g_c_all, hs_c_all, cq_c_all, cqh_c_all)
-    pH_end = np.empty(n_cells)
-    lnJ0 = np.empty(n_cells)
-    lnJ1 = np.empty(n_cells)
-    pH_sub = np.empty(n_cells)
-    gi0 = np.empty(n_cells, dtype=np.int64)
-    gw = np.empty((n_cells, 4))
-    gxH = np.empty(n_cells)
-    T_end = np.empty(n_z)
-    dxi = np.empty(n_z)
-    decay = np.empty((n_z, nb))
-    gE = np.empty((n_z, nb))
-    Et = np.empty(n_z)
-    res = np.empty((n, 6))
-    rs = np.empty((n, 6))
-    Kd = np.empty((n, 6, 6))
-    Ku = np.empty((n, 6, 6))
-    Kl = np.empty((n, 6, 6))
-    dx = np.empty((n, 6))
-    S = np.empty((6, 6))
-    piv = np.empty(6, dtype=np.int64)
-    Cp = np.empty((n, 6, 6))
-    dp = np.empty((n, 6))
-    Floc = np.empty(3)
-    Psi = np.empty((n_g, 3))
-    Lm = np.empty((n_g, 3, 3))
-    st = np.empty((n_g, 6))
-    sres = np.empty((n_g, 6))
-    sr_s = np.empty((n_g, 6))
-    Csec = np.empty((n_g, 6, 6))
-    wk = np.empty((N_WK, 3, NC))
+    n_pts = e_c_all.shape[1]
+    n_sh = hs_c_all.shape[1]
+    n_cq = cq_c_all.shape[2]
+    n_cqh = cqh_c_all.shape[2]
+    nf, ni = work_sizes(R, n, n_pts, nb, n_g, n_sh, n_cq, n_cqh, n_cells, n_z)
+    if wbuf.shape[0] < nf:
+        wbuf = np.zeros(nf)
+    if ibuf.shape[0] < ni:
+        ibuf = np.zeros(ni, dtype=np.int64)
+    Xs, o = take3(wbuf, 0, R, n, 3)
+    qs, o = take3(wbuf, o, R, n, 4)
+    Xit, o = take3(wbuf, o, R, n, 3)
+    qit, o = take3(wbuf, o, R, n, 4)
+    fct, o = take2(wbuf, o, R, n)
+    Xtry, o = take2(wbuf, o, n, 3)
+    qtry, o = take2(wbuf, o, n, 4)
+    (e_s, e_t, h_s, h_t, g_s, g_t, hs_s, hs_t, cq_s, cq_t, cqh_s, cqh_t,
+     o) = material_views(wbuf, o, n_pts, nb, n_g, n_sh, n_cq, n_cqh)
+    pH_end, o = take1(wbuf, o, n_cells)
+    lnJ0, o = take1(wbuf, o, n_cells)
+    lnJ1, o = take1(wbuf, o, n_cells)
+    pH_sub, o = take1(wbuf, o, n_cells)
+    gw, o = take2(wbuf, o, n_cells, 4)
+    gxH, o = take1(wbuf, o, n_cells)
+    T_end, o = take1(wbuf, o, n_z)
+    dxi, o = take1(wbuf, o, n_z)
+    decay, o = take2(wbuf, o, n_z, nb)
+    gE, o = take2(wbuf, o, n_z, nb)
+    Et, o = take1(wbuf, o, n_z)
+    res, o = take2(wbuf, o, n, 6)
+    rs, o = take2(wbuf, o, n, 6)
+    Kd, o = take3(wbuf, o, n, 6, 6)
+    Ku, o = take3(wbuf, o, n, 6, 6)
+    Kl, o = take3(wbuf, o, n, 6, 6)
+    dx, o = take2(wbuf, o, n, 6)
+    S, o = take2(wbuf, o, 6, 6)
+    Cp, o = take3(wbuf, o, n, 6, 6)
+    dp, o = take2(wbuf, o, n, 6)
+    Floc, o = take1(wbuf, o, 3)
+    Psi, o = take2(wbuf, o, n_g, 3)
+    Lm, o = take3(wbuf, o, n_g, 3, 3)
+    st, o = take2(wbuf, o, n_g, 6)
+    sres, o = take2(wbuf, o, n_g, 6)
+    sr_s, o = take2(wbuf, o, n_g, 6)
+    Csec, o = take3(wbuf, o, n_g, 6, 6)
+    wk, o = take3(wbuf, o, N_WK, 3, NC)
+    gi0, oi = take1(ibuf, 0, n_cells)
+    piv, oi = take1(ibuf, oi, 6)
     equil = opts[OP_EQUIL] != 0.0
     use_table = opts[OP_TABLE] != 0.0
     tau_T = opts[OP_TAUT]

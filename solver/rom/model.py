@@ -264,6 +264,24 @@ class RomModel:
         self._T = np.zeros((B, self.n_zones))
         self._F = np.zeros((B, 3))
         self._t = np.zeros(B)
+        self._wbuf = self._ibuf = None
+        self._work(1)
+
+    def _work(self, nch):
+        """Work buffers of the batch kernel (``_workspace``), >= nch rows (one per chunk);
+        zero when allocated, and never written outside the kernels."""
+        if self._wbuf is None or self._wbuf.shape[0] < nch:
+            s = self.sec
+            dims = (s.n_pts, self.nb, self._g.shape[1], self._hs.shape[1],
+                    self._cq.shape[2], self._cqh.shape[2], self.n_cells, self.n_zones)
+            if self.kernel == "planar":
+                nf, ni = _planar.work_sizes(self.n_nodes, *dims)
+            else:
+                nf, ni = _rod3d.work_sizes(self.n_rods, self.n_nodes, *dims)
+            self._wbuf = np.zeros((nch, nf))
+            self._ibuf = np.zeros((nch, ni), dtype=np.int64)
+            self._wrow, self._irow = self._wbuf[0], self._ibuf[0]
+        return self._wbuf, self._ibuf
 
     def reset(self, indices=None, T_K: float | None = None):
         """Stress-free straight reference at ref_pH for all copies or ``indices``."""
@@ -370,27 +388,29 @@ class RomModel:
         nch = self._n_chunks()
         if nch > 1:
             from . import _parallel
+            wb, ib = self._work(nch)
             if self.kernel == "planar":
                 _parallel.planar_chunks(nch, self._Q, self._e, self._h, self._g, self._hs,
                                         self._sr, self._cq, self._cqh, self._pH, self._T,
                                         self._F, self._t, pH, T, dt, F, act, *self._args,
-                                        conv, iters, nsub)
+                                        conv, iters, nsub, wb, ib)
             else:
                 _parallel.rod3d_chunks(nch, self._X, self._q, self._fc, self._e, self._h,
                                        self._g, self._hs, self._sr, self._cq, self._cqh,
                                        self._pH, self._T,
                                        self._F, self._t, pH, T, dt, F, act, *self._args,
-                                       conv, iters, nsub)
+                                       conv, iters, nsub, wb, ib)
             return
         if self.kernel == "planar":
             _planar.batch_step(self._Q, self._e, self._h, self._g, self._hs, self._sr,
                                self._cq, self._cqh, self._pH, self._T,
                                self._F, self._t, pH, T, dt, F, act, *self._args,
-                               conv, iters, nsub)
+                               conv, iters, nsub, self._wrow, self._irow)
         else:
             _rod3d.batch_step(self._X, self._q, self._fc, self._e, self._h, self._g, self._hs,
-                              self._sr, self._cq, self._cqh, self._pH, self._T, self._F, self._t, pH, T, dt, F, act,
-                              *self._args, conv, iters, nsub)
+                              self._sr, self._cq, self._cqh, self._pH, self._T, self._F,
+                              self._t, pH, T, dt, F, act, *self._args, conv, iters, nsub,
+                              self._wrow, self._irow)
 
     # ----------------------------------------------------------------- accessors
     @property
