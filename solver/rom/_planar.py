@@ -36,7 +36,8 @@ from numba import njit
 
 from ._linalg import (_copy1, _copy2, block_tridiag_solve, copy_material_state,
                       dot_nodes, line_search_next)
-from ._workspace import material_size, material_views, take1, take2, take3
+from ._workspace import (material_size, material_views, newton_size, newton_views,
+                         stimulus_size, stimulus_views, take1, take2)
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
                        zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
@@ -283,8 +284,8 @@ def newton(Qb, Qit, Qtry, r0, n_el, Le, Fu, Fz,
 @njit(cache=True)
 def work_sizes(n, n_pts, nb, n_g, n_sh, n_cq, n_cqh, n_cells, n_z):
     """(floats, ints) of ``batch_step``'s work buffers (n: nodes)."""
-    nf = (material_size(n_pts, nb, n_g, n_sh, n_cq, n_cqh) + 3 * 3 * n + 9 * n_cells
-          + (3 + 2 * nb) * n_z + 4 * 3 * n + 4 * 9 * n + 3 * 6 * n_g + 36 * n_g + 9)
+    nf = (9 * n + material_size(n_pts, nb, n_g, n_sh, n_cq, n_cqh)
+          + stimulus_size(n_cells, n_z, nb) + newton_size(n, 3, n_g))
     return nf, n_cells + 3
 
 
@@ -319,30 +320,11 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
     Qtry, o = take2(wbuf, o, n, 3)
     (e_s, e_t, h_s, h_t, g_s, g_t, hs_s, hs_t, cq_s, cq_t, cqh_s, cqh_t,
      o) = material_views(wbuf, o, n_pts, nb, n_g, n_sh, n_cq, n_cqh)
-    pH_end, o = take1(wbuf, o, n_cells)
-    lnJ0, o = take1(wbuf, o, n_cells)
-    lnJ1, o = take1(wbuf, o, n_cells)
-    pH_sub, o = take1(wbuf, o, n_cells)
-    gw, o = take2(wbuf, o, n_cells, 4)
-    gxH, o = take1(wbuf, o, n_cells)
-    T_end, o = take1(wbuf, o, n_z)
-    dxi, o = take1(wbuf, o, n_z)
-    decay, o = take2(wbuf, o, n_z, nb)
-    gE, o = take2(wbuf, o, n_z, nb)
-    Et, o = take1(wbuf, o, n_z)
-    res, o = take2(wbuf, o, n, 3)
-    rs, o = take2(wbuf, o, n, 3)
-    Kd, o = take3(wbuf, o, n, 3, 3)
-    Ku, o = take3(wbuf, o, n, 3, 3)
-    Kl, o = take3(wbuf, o, n, 3, 3)
-    st, o = take2(wbuf, o, n_g, 6)        # its out-of-plane strains stay zero
-    sres, o = take2(wbuf, o, n_g, 6)
-    sr_s, o = take2(wbuf, o, n_g, 6)
-    Csec, o = take3(wbuf, o, n_g, 6, 6)
-    dx, o = take2(wbuf, o, n, 3)
-    S, o = take2(wbuf, o, 3, 3)
-    Cp, o = take3(wbuf, o, n, 3, 3)
-    dp, o = take2(wbuf, o, n, 3)
+    (pH_end, lnJ0, lnJ1, pH_sub, gw, gxH, T_end, dxi, decay, gE, Et,
+     o) = stimulus_views(wbuf, o, n_cells, n_z, nb)
+    # st's out-of-plane strains stay zero
+    res, rs, Kd, Ku, Kl, dx, S, Cp, dp, st, sres, sr_s, Csec, o = newton_views(wbuf, o, n, 3,
+                                                                              n_g)
     gi0, oi = take1(ibuf, 0, n_cells)
     piv, oi = take1(ibuf, oi, 3)
     equil = opts[OP_EQUIL] != 0.0

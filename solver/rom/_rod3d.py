@@ -43,7 +43,8 @@ from numba import njit
 from ._linalg import (_copy1, _copy2, _copy3, block_tridiag_solve, copy_material_state,
                       dot_nodes, line_search_next)
 from ._cell_law import sections_cl
-from ._workspace import material_size, material_views, take1, take2, take3
+from ._workspace import (material_size, material_views, newton_size, newton_views,
+                         stimulus_size, stimulus_views, take1, take2, take3)
 from ._planar import (OP_DPEN, OP_EQUIL, OP_FREF, OP_KPEN, OP_LAW, OP_LREF, OP_MAXCUT,
                       OP_MAXIT, OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL)
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
@@ -577,9 +578,9 @@ def newton(Xb, qb, Xit, qit, Xtry, qtry, fc, r0, n_el, Le, Floc,
 @njit(cache=True)
 def work_sizes(R, n, n_pts, nb, n_g, n_sh, n_cq, n_cqh, n_cells, n_z):
     """(floats, ints) of ``batch_step``'s work buffers (R rods of n nodes)."""
-    nf = (material_size(n_pts, nb, n_g, n_sh, n_cq, n_cqh) + R * n * 15 + 7 * n
-          + 9 * n_cells + (3 + 2 * nb) * n_z + 4 * 6 * n + 4 * 36 * n + 36 + 3
-          + 12 * n_g + 3 * 6 * n_g + 36 * n_g + N_WK * 3 * NC)
+    nf = (15 * R * n + 7 * n + material_size(n_pts, nb, n_g, n_sh, n_cq, n_cqh)
+          + stimulus_size(n_cells, n_z, nb) + newton_size(n, 6, n_g) + 3 + 12 * n_g
+          + N_WK * 3 * NC)
     return nf, n_cells + 6
 
 
@@ -618,33 +619,13 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
     qtry, o = take2(wbuf, o, n, 4)
     (e_s, e_t, h_s, h_t, g_s, g_t, hs_s, hs_t, cq_s, cq_t, cqh_s, cqh_t,
      o) = material_views(wbuf, o, n_pts, nb, n_g, n_sh, n_cq, n_cqh)
-    pH_end, o = take1(wbuf, o, n_cells)
-    lnJ0, o = take1(wbuf, o, n_cells)
-    lnJ1, o = take1(wbuf, o, n_cells)
-    pH_sub, o = take1(wbuf, o, n_cells)
-    gw, o = take2(wbuf, o, n_cells, 4)
-    gxH, o = take1(wbuf, o, n_cells)
-    T_end, o = take1(wbuf, o, n_z)
-    dxi, o = take1(wbuf, o, n_z)
-    decay, o = take2(wbuf, o, n_z, nb)
-    gE, o = take2(wbuf, o, n_z, nb)
-    Et, o = take1(wbuf, o, n_z)
-    res, o = take2(wbuf, o, n, 6)
-    rs, o = take2(wbuf, o, n, 6)
-    Kd, o = take3(wbuf, o, n, 6, 6)
-    Ku, o = take3(wbuf, o, n, 6, 6)
-    Kl, o = take3(wbuf, o, n, 6, 6)
-    dx, o = take2(wbuf, o, n, 6)
-    S, o = take2(wbuf, o, 6, 6)
-    Cp, o = take3(wbuf, o, n, 6, 6)
-    dp, o = take2(wbuf, o, n, 6)
+    (pH_end, lnJ0, lnJ1, pH_sub, gw, gxH, T_end, dxi, decay, gE, Et,
+     o) = stimulus_views(wbuf, o, n_cells, n_z, nb)
+    res, rs, Kd, Ku, Kl, dx, S, Cp, dp, st, sres, sr_s, Csec, o = newton_views(wbuf, o, n, 6,
+                                                                              n_g)
     Floc, o = take1(wbuf, o, 3)
     Psi, o = take2(wbuf, o, n_g, 3)
     Lm, o = take3(wbuf, o, n_g, 3, 3)
-    st, o = take2(wbuf, o, n_g, 6)
-    sres, o = take2(wbuf, o, n_g, 6)
-    sr_s, o = take2(wbuf, o, n_g, 6)
-    Csec, o = take3(wbuf, o, n_g, 6, 6)
     wk, o = take3(wbuf, o, N_WK, 3, NC)
     gi0, oi = take1(ibuf, 0, n_cells)
     piv, oi = take1(ibuf, oi, 6)

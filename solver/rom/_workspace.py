@@ -54,3 +54,52 @@ def material_views(wk, o, n_pts, nb, n_g, n_sh, n_cq, n_cqh):
     cqh_s, o = take2(wk, o, n_pts, n_cqh)
     cqh_t, o = take2(wk, o, n_pts, n_cqh)
     return e_s, e_t, h_s, h_t, g_s, g_t, hs_s, hs_t, cq_s, cq_t, cqh_s, cqh_t, o
+
+
+@njit(cache=True, inline="always")
+def stimulus_size(n_cells, n_z, nb):
+    """Floats of ``stimulus_views``."""
+    return 9 * n_cells + (3 + 2 * nb) * n_z
+
+
+@njit(cache=True, inline="always")
+def stimulus_views(wk, o, n_cells, n_z, nb):
+    """A step's gel (per cell) and SMP (per zone) stimulus arrays and the next offset."""
+    pH_end, o = take1(wk, o, n_cells)
+    lnJ0, o = take1(wk, o, n_cells)
+    lnJ1, o = take1(wk, o, n_cells)
+    pH_sub, o = take1(wk, o, n_cells)
+    gw, o = take2(wk, o, n_cells, 4)
+    gxH, o = take1(wk, o, n_cells)
+    T_end, o = take1(wk, o, n_z)
+    dxi, o = take1(wk, o, n_z)
+    decay, o = take2(wk, o, n_z, nb)
+    gE, o = take2(wk, o, n_z, nb)
+    Et, o = take1(wk, o, n_z)
+    return pH_end, lnJ0, lnJ1, pH_sub, gw, gxH, T_end, dxi, decay, gE, Et, o
+
+
+@njit(cache=True, inline="always")
+def newton_size(n, nd, n_g):
+    """Floats of ``newton_views``."""
+    return 4 * n * nd + 4 * n * nd * nd + nd * nd + 54 * n_g
+
+
+@njit(cache=True, inline="always")
+def newton_views(wk, o, n, nd, n_g):
+    """A rod's Newton arrays (n nodes of nd DOFs: residuals, tangent blocks, solve work)
+    and its n_g sections' strains, resultants and tangents; the next offset."""
+    res, o = take2(wk, o, n, nd)
+    rs, o = take2(wk, o, n, nd)
+    Kd, o = take3(wk, o, n, nd, nd)
+    Ku, o = take3(wk, o, n, nd, nd)
+    Kl, o = take3(wk, o, n, nd, nd)
+    dx, o = take2(wk, o, n, nd)
+    S, o = take2(wk, o, nd, nd)
+    Cp, o = take3(wk, o, n, nd, nd)
+    dp, o = take2(wk, o, n, nd)
+    st, o = take2(wk, o, n_g, 6)
+    sres, o = take2(wk, o, n_g, 6)
+    sr_s, o = take2(wk, o, n_g, 6)
+    Csec, o = take3(wk, o, n_g, 6, 6)
+    return res, rs, Kd, Ku, Kl, dx, S, Cp, dp, st, sres, sr_s, Csec, o
