@@ -16,8 +16,14 @@ the Python-side input checks; ``kernel`` is the numba batch call alone. The sect
 is the envs' (``morph_env.presets.SECTION_LAW``, compliant) unless ``--section-law``
 says otherwise.
 
+Beside each scene's ROM figures: the full model's time for the same control step
+(``fem_step``: ``solver.fem`` on a ``--fem-mesh`` mesh, the same policy's temperatures
+and dt, and the gel's effective pH per cell taken from a ROM copy stepped alongside,
+since the FEM's gel is in equilibrium with the pH it is given), wall time (its sparse
+factorisation is multi-threaded), median of ``--fem-steps`` steps after 3 warm-up steps.
+
     python -m experiments.bench_rom [--steps 200] [--repeats 3] [--section-law confined]
-                                    [--profile] [--out F.json]
+                                    [--fem-mesh 3] [--fem-steps 4] [--profile] [--out F.json]
 """
 from __future__ import annotations
 
@@ -81,6 +87,32 @@ def bench(scene, epu, B, n_steps, tau, repeats, dt=600.0, section_law=SECTION_LA
         best_step = min(best_step, float(np.median(ts)))
         best_kernel = min(best_kernel, float(np.median(tk)))
     return best_step * 1e6, best_kernel * 1e6, float(np.mean(iters))
+
+
+def fem_step(scene, mesh_mm, n_steps=4, n_warm=3, dt=600.0, seed=0):
+    """The full model's wall time (s) for bench's control step on ``scene`` (module doc):
+    dict with its median over ``n_steps`` steps after ``n_warm``, the Newton iterations
+    per step, DOFs and elements."""
+    from solver.fem.simulate import build_solver, scene_mesh
+    m = RomModel(scene, elements_per_unit=1, section_law=SECTION_LAW)
+    mesh = scene_mesh(scene, mesh_mm)
+    zc = scene.zone_of_cell()
+    sol = build_solver(scene, mesh, T0_K=m.T0_K)
+    pH, T = _policy(np.random.default_rng(seed), n_warm + n_steps, 1, scene.n_zones)
+    ts, its = [], []
+    for k in range(n_warm + n_steps):
+        if not m.step(pH[k], T[k], dt).ok:
+            raise RuntimeError(f"ROM step {k} failed")
+        t0 = time.perf_counter()
+        st = sol.solve_step(pH_cell=m.gel_effective_pH()[0], T_cell=m.temperatures_K()[0][zc],
+                            dt=dt)
+        if not st.converged:
+            raise RuntimeError(f"FEM step {k} failed: {st.message}")
+        if k >= n_warm:
+            ts.append(time.perf_counter() - t0)
+            its.append(st.iterations)
+    return dict(mesh_mm=mesh_mm, dofs=3 * sol.n_nodes, elements=int(mesh.n_elements),
+                step_s=float(np.median(ts)), iterations=float(np.mean(its)))
 
 
 @njit
@@ -181,9 +213,12 @@ def main(argv=None):
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--section-law", default=SECTION_LAW, choices=("confined", "compliant"),
                     help=f"the ROM's section law (the envs' default: {SECTION_LAW})")
+    ap.add_argument("--fem-mesh", type=float, default=3.0,
+                    help="mesh size (mm) of the full model's step beside the ROM's; 0: skip")
+    ap.add_argument("--fem-steps", type=int, default=4)
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
-    rows = []
+    rows, fem = [], {}
     print(f"{'scene':18s} {'epu':>3s} {'gel tau':>8s} {'B':>4s} {'step() us':>10s} "
           f"{'kernel us':>10s} {'us/env':>8s} {'iters':>5s} {'target us':>9s}")
     for name, (make, target) in SCENES.items():
@@ -199,7 +234,15 @@ def main(argv=None):
                                      us_per_env=t_kern / B, iterations=it, target_us=target))
                     print(f"{name:18s} {epu:3d} {tau_name:>8s} {B:4d} {t_step:10.1f} "
                           f"{t_kern:10.1f} {t_kern / B:8.1f} {it:5.2f} {target:9.0f}")
-    result = {"section_law": a.section_law, "rows": rows}
+        if a.fem_mesh > 0:
+            f = fem_step(sc, a.fem_mesh, n_steps=a.fem_steps)
+            fem[name] = f
+            rom = next(r["step_us"] for r in rows if r["scene"] == name and r["batch"] == 1
+                       and r["elements_per_unit"] == 1 and r["gel_tau"] == "R^2/D")
+            print(f"{name:18s} full model, {a.fem_mesh:g} mm mesh ({f['dofs']} DOFs): "
+                  f"{f['step_s']:.2f} s per step ({f['iterations']:.1f} Newton iterations), "
+                  f"{f['step_s'] * 1e6 / rom:.0f} x the ROM's step() at 1 element per unit")
+    result = {"section_law": a.section_law, "rows": rows, "fem": fem}
     if a.profile:
         result["profile"] = {}
         for name, (make, _) in SCENES.items():
