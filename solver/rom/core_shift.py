@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 
 import numpy as np
 
@@ -87,9 +88,16 @@ def _measure(c):
     return m
 
 
+#: fewest states of a truncated path the fits accept (three coefficients per cubic)
+MIN_PATH_STATES = 3
+
+
 def _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law="svk"):
     """The nonlinear section (``gps_cell``) swelling from the reference pH toward
-    ``PH_PATH_END`` at zero axial force, no bending: the cell and its states."""
+    ``PH_PATH_END`` at zero axial force, no bending: the cell and its states. If it fails
+    there and again on the way to pH 8, the states reached before pH 8 serve (a warning
+    says so: the fits' range ends there and the cubics extend linearly beyond); fewer
+    than MIN_PATH_STATES of them is an error."""
     from .gps_cell import GPSCell
     c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8,
                 wall_law=law)
@@ -100,7 +108,18 @@ def _path(cells, D, outer, nu, gel, ref_pH, E_wall_MPa, law="svk"):
         c = GPSCell(cells, D, outer, gel, ref_pH, E_wall_MPa, nu, N=48, n_r=3, n_disc=8,
                     wall_law=law)
         path = c.path(8.0, PH_PATH_STEPS // 2, lam=None, k=0.0,
-                      measure=lambda: _measure(c))
+                      measure=lambda: _measure(c), partial=True)
+        if c.failed_pH is not None:
+            where = (f"the 2D section of the cell row (core diameter, offset x, y in mm: "
+                     f"{list(cells)}; {law} wall, nu {nu}) fails to converge at pH "
+                     f"{c.failed_pH:.3f}")
+            if len(path) < MIN_PATH_STATES:
+                raise RuntimeError(f"core_shift: {where}, after {len(path)} states; the "
+                                   "compliant section law needs its core-shift constants "
+                                   "(use section_law='confined' for this geometry)")
+            warnings.warn(f"core_shift: {where}; its core-shift constants are fitted up "
+                          f"to pH {path[-1][0]:.3f} and extended linearly beyond",
+                          stacklevel=2)
     return c, path
 
 

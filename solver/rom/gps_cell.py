@@ -296,11 +296,14 @@ class GPSCell:
     def U(self):
         return self.z[:self.ndof].reshape(-1, 2)
 
-    def path(self, pH_end, n_steps=12, lam=None, k=None, measure=None):
+    def path(self, pH_end, n_steps=12, lam=None, k=None, measure=None, partial=False):
         """Reference pH -> pH_end (continuation, steps halved on failure), lam / k as
         ``solve``; the state after every step (pH, lam, k, ``measure()``; or what the
-        callable ``measure`` returns)."""
+        callable ``measure`` returns). Where a step fails even at 1e-3 pH: RuntimeError,
+        or with ``partial`` the states so far (``failed_pH`` says where it stopped; None
+        when the path reached pH_end); the cell stays at the last converged state."""
         measure = measure or self.measure
+        self.failed_pH = None
         out = []
         cur = self.ref_pH
         targets = list(np.linspace(cur, pH_end, n_steps + 1)[1:])
@@ -313,6 +316,9 @@ class GPSCell:
                             measure()))
             else:
                 if abs(p - cur) < 1e-3:
+                    if partial:
+                        self.failed_pH = float(p)
+                        return out
                     raise RuntimeError(f"gps_cell: no convergence at pH {p:.4f}")
                 targets.insert(0, 0.5 * (cur + p))
         return out

@@ -180,3 +180,63 @@ def test_rom_neo_hookean_interior_follows_the_exact_sections_poisson_trend():
     for r, g in zip(rom, exact):
         assert r == pytest.approx(g, rel=0.04), (rom, exact)
     assert rom[1] - rom[0] > 0.5 * (exact[1] - exact[0]) > 0.0, (rom, exact)
+
+
+# ------------------------------------------------------- a section that stops converging
+def _failing_beyond(pH_max):
+    """GPSCell.solve that fails above pH_max: a row whose section collapses there."""
+    solve = GPSCell.solve
+
+    def patched(self, pH, *a, **kw):
+        return False if pH > pH_max else solve(self, pH, *a, **kw)
+    return patched
+
+
+@pytest.fixture
+def fresh_constants():
+    from solver.rom import core_shift
+    core_shift._cached.cache_clear()
+    yield core_shift
+    core_shift._cached.cache_clear()       # no patched constants for later tests
+
+
+def test_gps_path_partial_stops_at_the_failure(monkeypatch):
+    monkeypatch.setattr(GPSCell, "solve", _failing_beyond(4.2))
+    c = _gps(N=24, n_r=2, n_disc=4)
+    with pytest.raises(RuntimeError, match="no convergence at pH 4.2"):
+        c.path(8.0, 6, lam=None, k=0.0)
+    out = c.path(8.0, 6, lam=None, k=0.0, partial=True)
+    pH = [st[0] for st in out]
+    assert pH[:2] == [3.0, 4.0] and np.all(np.diff(pH) > 0) and 4.199 < pH[-1] <= 4.2
+    assert 4.2 < c.failed_pH < 4.201
+    assert c.path(4.0, 2, lam=None, k=0.0, partial=True) and c.failed_pH is None
+
+
+def test_core_constants_from_a_truncated_path_warn_and_the_model_runs(monkeypatch,
+                                                                        fresh_constants):
+    """Rows whose 2D section fails before pH 8 (e.g. bending_block(3, Lv, 1.0) with the
+    validation gel collapses at pH ~7.4) used to stop RomModel with a RuntimeError; the
+    constants now come from the states reached, with a warning."""
+    from solver import scenes
+    from solver.rom import RomModel
+    full = fresh_constants.core_constants([(17.0, 0.0, 0.0)], 20.0, "square", 0.35, GEL,
+                                          2.0, 10.0)
+    fresh_constants._cached.cache_clear()
+    monkeypatch.setattr(GPSCell, "solve", _failing_beyond(5.5))
+    with pytest.warns(UserWarning, match="fails to converge at pH 5.50.*fitted up to pH 5.50"):
+        cut = fresh_constants.core_constants([(17.0, 0.0, 0.0)], 20.0, "square", 0.35, GEL,
+                                             2.0, 10.0)
+    assert 0.0 < cut[0, 7] < full[0, 7]              # the fit's hole-strain range ends sooner
+    with pytest.warns(UserWarning, match="core_shift"):
+        m = RomModel(scenes.bending_block(2, 2, 1.0, gel=GEL, smp="liu"),
+                     section_law="compliant", equilibrium=True)
+    for pH in (14.0, 8.0):
+        assert m.step(pH, 360.0, 600.0).ok
+    assert np.isfinite(m.node_positions_mm()).all() and m.bending_angle_deg()[0, 0] > 0.1
+
+
+def test_core_constants_refuse_a_path_with_too_few_states(monkeypatch, fresh_constants):
+    monkeypatch.setattr(GPSCell, "solve", _failing_beyond(3.5))
+    with pytest.raises(RuntimeError, match="section_law='confined'"):
+        fresh_constants.core_constants([(17.0, 0.0, 0.0)], 20.0, "square", 0.35, GEL, 2.0,
+                                       10.0)
