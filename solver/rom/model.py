@@ -112,7 +112,10 @@ class RomModel:
             uniaxial stress (``_cell_law``); checked against the FEM in
             ``experiments/rom_vs_fem.py``.
             About 2x the kernel time of 'confined'; the first model of a geometry also
-            solves its wall sections (~1-3 s per distinct row, cached per process).
+            solves its wall sections (~1-3 s per distinct row, cached per process; a
+            row whose 2D section stops converging before pH 8, e.g. three columns with
+            xi_t >= 1 mm and the validation gel, takes 30-60 s and warns that its
+            core-shift constants come from the states reached, ``core_shift``).
         newton_tol: residual tolerance (max norm), relative to E_0 * section area for
             forces and E_0 * area * width for moments (E_0: instantaneous SMP modulus).
             The default 1e-10 leaves strain errors ~1e-10 and tip-position errors

@@ -121,6 +121,30 @@ def test_compliant_law_hard_stimuli_never_blow_up(strain_law):
     assert max(angles) > 20.0, angles          # the rubbery, swollen block did bend
 
 
+@pytest.mark.parametrize("law", ["confined", "compliant"])
+@pytest.mark.parametrize("builder", [
+    lambda: scenes.bending_block(3, 10, 0.5, gel=VAL, smp="liu"),
+    lambda: scenes.curling_block(10, 1.0, Lh=1, gel=VAL, smp="liu"),
+    lambda: scenes.gripper(3, Lv=4, gel=VAL, smp="liu"),
+])
+def test_stimuli_at_the_ends_of_their_valid_range_never_blow_up(builder, law):
+    """pH 0 <-> 14 and 200 <-> 450 K (the ranges ``step`` accepts) in single steps of 0,
+    600 s and 1e12 s, gel in equilibrium and with 10 s kinetics: every step converges
+    and the state stays finite."""
+    sc = builder()
+    for eq in (True, False):
+        m = RomModel(sc, section_law=law, equilibrium=eq, tau_gel_s=10.0, T0_K=295.0,
+                     elements_per_unit=1)
+        for pH, T, dt in [(14.0, 450.0, 1e9), (0.0, 200.0, 1e9), (14.0, 200.0, 0.0),
+                          (14.0, 450.0, 1e12), (0.0, 450.0, 1e12), (14.0, 200.0, 1e12),
+                          (7.0, 450.0, 600.0), (0.0, 200.0, 600.0)]:
+            st = m.step(pH, T, dt)
+            assert st.ok, (pH, T, dt, st)
+            for k, v in _state(m).items():
+                assert np.all(np.isfinite(v)), (k, pH, T, dt)
+        assert np.isfinite(m.bending_angle_deg()).all()
+
+
 @pytest.mark.parametrize("kernel", ["planar", "3d"])
 def test_impossible_step_fails_cleanly_with_state_untouched(kernel):
     sc = scenes.bending_block(3, 10, 0.5, gel=VAL)

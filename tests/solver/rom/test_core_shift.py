@@ -240,3 +240,17 @@ def test_core_constants_refuse_a_path_with_too_few_states(monkeypatch, fresh_con
     with pytest.raises(RuntimeError, match="section_law='confined'"):
         fresh_constants.core_constants([(17.0, 0.0, 0.0)], 20.0, "square", 0.35, GEL, 2.0,
                                        10.0)
+
+
+@pytest.mark.slow
+def test_a_row_that_collapses_before_pH_8_builds_and_runs():
+    """The real case (~35 s): bending_block(3, Lv, 1.0) with the validation gel, whose 2D
+    row section fails at pH ~7.4."""
+    from solver import scenes
+    from solver.rom import RomModel
+    with pytest.warns(UserWarning, match="fails to converge at pH 7"):
+        m = RomModel(scenes.bending_block(3, 4, 1.0, gel=GEL, smp="liu"),
+                     section_law="compliant", equilibrium=True)
+    for pH in (14.0, 8.0):
+        assert m.step(pH, 360.0, 600.0).ok
+    assert np.isfinite(m.node_positions_mm()).all() and m.bending_angle_deg()[0, 0] > 1.0
