@@ -19,8 +19,8 @@ ROM's rod. Results: ``experiments/results/rom_vs_fem_steps.json``.
 Measured (session 15; steps 1-6 are pH 3-8 at 360 K, 7 the cooling, 8 the unloading):
 
 * Up to pH 6 (step 4) the ROM with end zones follows the FEM's face: within -2.3 /
-  +3.6 % (C1x4d1), -0.2 / +4.9 % (C1x4d05), +0.6 / +1.7 % (B2x4, B2x8, B2x4t05), +5.0 %
-  (B2x2), +14 % (C1x2d1) at steps 3-4.
+  +3.6 % (C1x4d1), -0.2 / +4.9 % (C1x4d05), +0.6 to +1.7 % (B2x4, B2x8, B2x4t05),
+  +3.5 / +5.0 % (B2x2), +6.3 / +14.2 % (C1x2d1) at steps 3 / 4.
 * At pH 7 and 8 (steps 5, 6) the errors jump: C1x4d1 +12.4 / +11.7 %, C1x4d05 +13.2 /
   +11.7 %, C1x2d1 +27.9 / +25.0 %, B2x2 +8.1 / +5.6 %. The blocks stay at +1.9 to +4.0 %.
 * The FEM face's excess over the ROM's rod is not monotonic in the swelling, in every
@@ -29,9 +29,9 @@ Measured (session 15; steps 1-6 are pH 3-8 at 360 K, 7 the cooling, 8 the unload
   B2x8: +0.023 / +0.067 / +0.020 / -0.029. The end zones' tilt also peaks, but later
   and less. C1x4d1: +0.083 / +0.220 / +0.265 / +0.173; B2x8: +0.028 / +0.074 / +0.073 /
   +0.040.
-* The rod alone crosses the FEM's face between pH 7 and 8 on every two-layer-or-more
-  case: it is below the face up to pH 7 and above it at pH 8. Part of that is the
-  references' coarse interiors, which turn 1.7-2.3 % less than at 0.75 mm (README).
+* The rod alone is below the FEM's face up to pH 7 and above it at pH 8 on every case
+  but the 2 x 2 and 2 x 4 blocks, which stay below. Part of that is the references'
+  coarse interiors, which turn 1.7-2.3 % less than at 0.75 mm (README).
 
 So the misses after Table 1 are made at the last two pH steps, where the swelling is
 largest and the FEM's free top gives back tilt that the shear-lag bars keep.
