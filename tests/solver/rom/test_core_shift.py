@@ -192,6 +192,19 @@ def _failing_beyond(pH_max):
     return patched
 
 
+def _row17(core_shift):
+    """Core-shift constants of a single 17 mm centred core (validation gel, E 10 MPa)."""
+    return core_shift.core_constants([(17.0, 0.0, 0.0)], 20.0, "square", 0.35, GEL, 2.0, 10.0)
+
+
+def _steps_and_bends(model, min_angle_deg):
+    """pH 14 then 8 at 360 K converge, the state stays finite and the block bends."""
+    for pH in (14.0, 8.0):
+        assert model.step(pH, 360.0, 600.0).ok
+    assert np.isfinite(model.node_positions_mm()).all()
+    assert model.bending_angle_deg()[0, 0] > min_angle_deg
+
+
 @pytest.fixture
 def fresh_constants():
     from solver.rom import core_shift
@@ -219,27 +232,22 @@ def test_core_constants_from_a_truncated_path_warn_and_the_model_runs(monkeypatc
     constants now come from the states reached, with a warning."""
     from solver import scenes
     from solver.rom import RomModel
-    full = fresh_constants.core_constants([(17.0, 0.0, 0.0)], 20.0, "square", 0.35, GEL,
-                                          2.0, 10.0)
+    full = _row17(fresh_constants)
     fresh_constants._cached.cache_clear()
     monkeypatch.setattr(GPSCell, "solve", _failing_beyond(5.5))
     with pytest.warns(UserWarning, match="fails to converge at pH 5.50.*fitted up to pH 5.50"):
-        cut = fresh_constants.core_constants([(17.0, 0.0, 0.0)], 20.0, "square", 0.35, GEL,
-                                             2.0, 10.0)
+        cut = _row17(fresh_constants)
     assert 0.0 < cut[0, 7] < full[0, 7]              # the fit's hole-strain range ends sooner
     with pytest.warns(UserWarning, match="core_shift"):
         m = RomModel(scenes.bending_block(2, 2, 1.0, gel=GEL, smp="liu"),
                      section_law="compliant", equilibrium=True)
-    for pH in (14.0, 8.0):
-        assert m.step(pH, 360.0, 600.0).ok
-    assert np.isfinite(m.node_positions_mm()).all() and m.bending_angle_deg()[0, 0] > 0.1
+    _steps_and_bends(m, 0.1)
 
 
 def test_core_constants_refuse_a_path_with_too_few_states(monkeypatch, fresh_constants):
     monkeypatch.setattr(GPSCell, "solve", _failing_beyond(3.5))
     with pytest.raises(RuntimeError, match="section_law='confined'"):
-        fresh_constants.core_constants([(17.0, 0.0, 0.0)], 20.0, "square", 0.35, GEL, 2.0,
-                                       10.0)
+        _row17(fresh_constants)
 
 
 @pytest.mark.slow
@@ -251,6 +259,4 @@ def test_a_row_that_collapses_before_pH_8_builds_and_runs():
     with pytest.warns(UserWarning, match="fails to converge at pH 7"):
         m = RomModel(scenes.bending_block(3, 4, 1.0, gel=GEL, smp="liu"),
                      section_law="compliant", equilibrium=True)
-    for pH in (14.0, 8.0):
-        assert m.step(pH, 360.0, 600.0).ok
-    assert np.isfinite(m.node_positions_mm()).all() and m.bending_angle_deg()[0, 0] > 1.0
+    _steps_and_bends(m, 1.0)
