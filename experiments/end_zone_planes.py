@@ -1,6 +1,7 @@
 """Where along the block the FEM leaves the ROM's rod, and what tilts its top face.
 
-Run:  python -m experiments.end_zone_planes [--cases B2x2 B2x4 ...] [--out FILE.json]
+Run:  python -m experiments.end_zone_planes [--cases B2x2 B2x4 ...] [--all-steps]
+                                            [--mesh 1.5/gr3] [--out FILE.json]
 
 Diagnostic of issue 4's remaining misses (the blocks' face angles after Table 1). For each
 case the FEM on its reference mesh (``rom_vs_fem.CASES``, the finest of its pair;
@@ -23,6 +24,26 @@ sub-steps as the accuracy tests), after Table 1 and after unloading:
 
 595-726 s for the default cases on the shared dev machine (the curling column's 1 mm
 mesh: 461 s of the 595).
+
+``--all-steps`` (session 15) adds the pH 5-8 steps of Table 1. Measured, FEM section
+plane minus the ROM's rod at the last layer interface below the top layer (z = L - h),
+and the top layer's own excess tilt, i.e. that difference's growth from there to the
+face, beside the ROM end zones' tilt over the rod, deg, at pH 5 / 6 / 7 / 8:
+
+* C1x4d1 (``--mesh 1.5/gr3``; ``results/end_zone_planes_steps_C1x4d1.json``):
+  * interface z = 30 mm: +0.045 / +0.086 / +0.038 / -0.014;
+  * FEM top layer: +0.042 / +0.087 / +0.006 / -0.045;
+  * ROM end zones: +0.083 / +0.220 / +0.265 / +0.173.
+* B2x8 (3/gr2; ``results/end_zone_planes_steps_B2x8.json``):
+  * interface z = 70 mm: +0.012 / +0.034 / +0.002 / -0.039;
+  * mid-block z = 40 mm: +0.006 / +0.010 / -0.020 / -0.041;
+  * FEM top layer: +0.011 / +0.032 / +0.019 / +0.010;
+  * ROM end zones: +0.028 / +0.074 / +0.073 / +0.040.
+
+The end zones tilt the face 2.3-4 x as much as the FEM's top layer on the 2 x 8 block
+at every pH, and on the curling column from pH 7 on the two have opposite trends. The
+block's face is nonetheless within 2.6 % because its FEM interior turns less than the
+rod at pH 7-8; some of that is the reference mesh's own interior error (README).
 """
 from __future__ import annotations
 
@@ -40,6 +61,8 @@ from solver import scenes
 from solver.fem.simulate import section_centroid
 
 STATES = {6: "table1", 7: "unload"}
+#: ``--all-steps``: the last four swelling steps of Table 1 too (pH 5 .. 8 at 360 K)
+ALL_STATES = {2: "pH5", 3: "pH6", 4: "pH7", 5: "pH8", **STATES}
 CASES = ("B2x2", "B2x4", "B2x8", "B2x4t05", "C1x4d1")
 N_SUB = 24            # the accuracy tests' reading (rom_vs_fem's tables use 48)
 
@@ -48,7 +71,7 @@ def _angle(n):
     return math.degrees(math.acos(min(1.0, abs(float(n[2])))))
 
 
-def fem_states(scene, mesh_spec):
+def fem_states(scene, mesh_spec, states=STATES):
     """FEM run on the mesh entry; (mesh, {state: deformed nodes}, {state: face angle})."""
     h, counts = R.mesh_spec(mesh_spec)
     keep = {}
@@ -60,8 +83,8 @@ def fem_states(scene, mesh_spec):
     r = R.fem_run(scene, scenes.lock_and_unload(), h, 4, extra=grab, counts=counts)
     if not r["converged"]:
         raise RuntimeError(f"FEM did not converge: {r['message']}")
-    xs = {name: keep["x"][k] for k, name in STATES.items()}
-    return keep["mesh"], xs, {name: r["steps"][k]["angle_deg"] for k, name in STATES.items()}
+    xs = {name: keep["x"][k] for k, name in states.items()}
+    return keep["mesh"], xs, {name: r["steps"][k]["angle_deg"] for k, name in states.items()}
 
 
 def face_analysis(scene, mesh, x):
@@ -106,7 +129,7 @@ def face_analysis(scene, mesh, x):
     return out
 
 
-def rom_states(scene):
+def rom_states(scene, states=STATES):
     """ROM (compliant law, end zones): per state the rod's angle at each reference z of
     its nodes, its tip angle and the corrected face angle."""
     def read(k, m, ez):
@@ -115,17 +138,18 @@ def rom_states(scene):
         return dict(z=np.linspace(0.0, scene.length_mm, len(ang)), angle=ang,
                     rod_deg=float(m.bending_angle_deg()[0, 0]),
                     face_deg=float(ez.tip()[2]))
-    st = R.rom_end_zone_states(scene, scenes.lock_and_unload(), read, tuple(STATES), N_SUB)
-    return {STATES[k]: v for k, v in st.items()}
+    st = R.rom_end_zone_states(scene, scenes.lock_and_unload(), read, tuple(states), N_SUB)
+    return {states[k]: v for k, v in st.items()}
 
 
-def analyse(case):
+def analyse(case, states=STATES, mesh_spec=None):
+    """One case on its reference mesh (or ``mesh_spec``) at ``states``."""
     sc = R.make_scene(case)
-    mesh_spec = R.case_meshes(case, None)[-1]
+    mesh_spec = mesh_spec or R.case_meshes(case, None)[-1]
     t0 = time.perf_counter()
-    mesh, xs, fem_face = fem_states(sc, mesh_spec)
+    mesh, xs, fem_face = fem_states(sc, mesh_spec, states)
     t_fem = time.perf_counter() - t0
-    rom = rom_states(sc)
+    rom = rom_states(sc, states)
     Z = np.unique(np.round(mesh.nodes[:, 2], 9))
     levels = {z: R._region_plane(mesh, z) for z in Z
               if np.count_nonzero(np.abs(mesh.nodes[:, 2] - z) < 1e-9) > 50}
@@ -163,17 +187,23 @@ def report(res):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", nargs="*", default=list(CASES))
+    ap.add_argument("--all-steps", action="store_true",
+                    help="also after the pH 5, 6, 7 and 8 steps of Table 1 (ALL_STATES)")
+    ap.add_argument("--mesh", default=None,
+                    help="mesh entry for every case (rom_vs_fem.mesh_spec; default: each "
+                         "case's reference mesh)")
     ap.add_argument("--out", default="experiments/results/end_zone_planes.json")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     rows = []
     for case in a.cases:
-        rows.append(analyse(case))
+        rows.append(analyse(case, ALL_STATES if a.all_steps else STATES, a.mesh))
         report(rows[-1])
-    Path(a.out).write_text(json.dumps(dict(
-        command="python -m experiments.end_zone_planes" + (
-            "" if a.cases == list(CASES) else " --cases " + " ".join(a.cases)),
-        rows=rows, wall_time_s=time.perf_counter() - t0), indent=1))
+    cmd = "python -m experiments.end_zone_planes" + (
+        "" if a.cases == list(CASES) else " --cases " + " ".join(a.cases))
+    cmd += (" --all-steps" if a.all_steps else "") + (f" --mesh {a.mesh}" if a.mesh else "")
+    Path(a.out).write_text(json.dumps(dict(command=cmd, rows=rows,
+                                           wall_time_s=time.perf_counter() - t0), indent=1))
     print(f"wrote {a.out} ({time.perf_counter() - t0:.0f} s)")
 
 
