@@ -40,7 +40,7 @@ face, beside the ROM end zones' tilt over the rod, deg, at pH 5 / 6 / 7 / 8:
   * FEM top layer: +0.011 / +0.032 / +0.019 / +0.010;
   * ROM end zones: +0.028 / +0.074 / +0.073 / +0.040.
 
-The end zones tilt the face 2.3-4 x as much as the FEM's top layer on the 2 x 8 block
+The end zones tilt the face 2.3-4.1 x as much as the FEM's top layer on the 2 x 8 block
 at every pH, and on the curling column from pH 7 on the two have opposite trends. The
 block's face is nonetheless within 2.6 % because its FEM interior turns less than the
 rod at pH 7-8; some of that is the reference mesh's own interior error (README).
