@@ -203,7 +203,6 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     gl = 0.0
     gsl = 0.0
     gll = 0.0
-    lnl = math.log(lam)
     kE = Et * k11
     s = s0
     s_prev = s0
@@ -226,7 +225,7 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
         bad = not (ts > 0.0)
         v = 0.0
         if not bad:
-            v = math.log(a) + lnl
+            v = math.log(a * lam)        # ln J / lam0^3 (one log per iterate)
             bad = not (v > vmin)
         if bad:
             if it == 0:
@@ -234,8 +233,9 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
             s = 0.5 * (s + s_prev)     # back toward the last valid iterate
             continue
         P, Pv = _pi_at(v, i0, w0, w1, w2, w3, v0, dv, idv, PI, PIv, use_table, xH, gp)
-        Wa = G * il0 - G * il03 / a - lam * P
-        Waa = G * il03 / (a * a) - lam * Pv / a
+        ia = 1.0 / a
+        Wa = G * il0 - G * il03 * ia - lam * P
+        Waa = ia * (G * il03 * ia - lam * Pv)
         sig = s * itau
         if nh:
             gam, gs, gss, gl, gsl, gll = hoop_gamma_nh(s, tau, taup, taupp, nhc[0], nhc[1],
@@ -282,9 +282,10 @@ def gel_cell_point(lam, s0, k11, c1, c2, c3, Et, C0, gp, i0, w0, w1, w2, w3, PI,
     Psl = Waa * As * At * taup + Wal * As + Wa * 2.0 * taup + kE * gs * gl + Q * gsl
     Pll = (Waa * At * At * taup * taup + 2.0 * Wal * At * taup +
            Wa * (2.0 * taup * taup + At * taupp) + Wll + kE * gl * gl + Q * gll)
+    r_sl = Psl / Pss
     return (True, s + ds_last, gam + gs * ds_last, Pl + Psl * ds_last,
-            Pll - Psl * Psl / Pss, -Psl / Pss, Pll, Wl + Wal * As * ds_last, gl, gs, Pss,
-            Wll + Wal * At * (taup - Psl / Pss), Wal * At, tau)
+            Pll - Psl * r_sl, -r_sl, Pll, Wl + Wal * As * ds_last, gl, gs, Pss,
+            Wll + Wal * At * (taup - r_sl), Wal * At, tau)
 
 
 @njit(cache=True, inline="always")

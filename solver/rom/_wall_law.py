@@ -53,9 +53,10 @@ def hoop_phi(x, c1, c2, c3):
     if r < 1e-3:
         r = 1e-3
     q = math.sqrt(r)
+    iq = 1.0 / q
     f = xb * q
-    f1 = q + 0.5 * xb * r1 / q
-    f2 = r1 / q + xb * (0.5 * r2 / q - 0.25 * r1 * r1 / (r * q))
+    f1 = q + 0.5 * xb * r1 * iq
+    f2 = iq * (r1 + xb * (0.5 * r2 - 0.25 * r1 * r1 * iq * iq))
     if xb != x:
         return f + f1 * (x - xb), f1, 0.0
     return f, f1, f2
