@@ -49,6 +49,24 @@ is already compensation: formula +0.26 against the face's +0.16 on C1x4d1.
 The 2- and 4-layer columns' patterns agree to 2 %: a property of the top layer's
 section state (same curvature and gel force), not of the column's length.
 
+The natural split is each region's mean offset at its own centroid plus its own tilt
+about that centroid (second table, ``own_tilt_deg``, ``I_over_S``). Both regions'
+tops bend less than the rod, in proportion to the rod's top-element curvature kappa
+(ROM): the gel's own tilt is -kappa x 14-17 mm and the wall's -kappa x 7-12 mm at
+every step from pH 5 on, on all three columns, after unloading too (C1x4d1 at pH 8:
+-1.19 and -0.90 deg, kappa 0.078 deg/mm). Weighted by I_r / S (0.37 / 0.62), that is
+-1.00 deg of face tilt. The gel-over-wall step seen across the core's offset (means
+at their own centroids) gives +0.93 back after Table 1 and nothing after unloading,
+where the gel has sunk to the wall's level (+0.06). So the unloaded face drops
+relative to the rod (-0.88 deg) because the step vanishes while the un-bending stays;
+the gel sinking into its wall at the hole centre is not what drops it. A shear-lag
+relief in which each region's own moment falls with N* (zero resultant moment at every
+section) would give an own tilt of -kappa f, with f = l tanh(L / l) ~ 9 mm the bars'
+length. That is the right sign and order, but short of both measured lengths. The
+ROM's step is also 27 % too large (3.30 against 2.60 mm at pH 8, the bars' known split
+excess), so the route is a top model with the right step and this un-bending, not a
+new lever arm.
+
 Cases of ``rom_vs_fem.CASES`` (validation gel, liu SMP, lock_and_unload protocol, 4
 FEM sub-ramps per step, ROM as in rom_vs_fem with end zones).
 """
@@ -108,7 +126,12 @@ def rom_planes(scene):
         per = ez.cols[0]["per"]
         Ag = sum(c["Ag"] for c in per)
         Aw = sum(c["Aw"] for c in per)
+        # the rod's curvature in its top element (tangent angle change over Le)
+        tt = m._local_nodes()[1][0, 0, -2:]
+        kap = math.acos(min(1.0, float(tt[0] @ tt[1]) / float(np.linalg.norm(tt[0]) *
+                                                             np.linalg.norm(tt[1])))) / m.sec.Le
         return dict(tip=tip.tolist(), t=(t / np.linalg.norm(t)).tolist(),
+                    kappa_top_deg_per_mm=math.degrees(kap),
                     rod_deg=float(m.bending_angle_deg()[0, 0]), rom_face_deg=float(ez.tip()[2]),
                     rom_dg=float(sum(c["Ag"] * d for c, d in zip(per, ez.dg)) / Ag),
                     rom_dw=float(sum(c["Aw"] * d for c, d in zip(per, ez.dw)) / Aw))
@@ -154,10 +177,16 @@ def split(sums, rod):
     for name, (Wr, mr, Mr) in loc.items():
         Sdz = mr[2]
         M = Mr[0, 2] - ab * Sdz
+        ar = mr[0] / Wr                  # the region's own centroid along e_a
+        Ir = Mr[0, 0] - Wr * ar * ar
         out[name] = dict(mean_dz_mm=Sdz / Wr, moment_slope_deg=-math.degrees(M / S),
                          formula_slope_deg=-math.degrees(Sdz * (xh - ab) / S),
                          lever_mm=M / Sdz if Sdz != 0.0 else float("nan"),
-                         own_centroid_mm=mr[0] / Wr - ab)
+                         own_centroid_mm=ar - ab,
+                         # the region's own least-squares tilt about its centroid, relative
+                         # to the rod (positive: more bending), and its share I_r / S
+                         own_tilt_deg=-math.degrees((Mr[0, 2] - ar * Sdz) / Ir),
+                         I_over_S=Ir / S)
     bx, by = np.linalg.solve(C[:2, :2], C[:2, 2])
     out["rel_ols_deg"] = -math.degrees(math.atan(bx))
     n = np.linalg.eigh(C)[1][:, 0]
@@ -179,7 +208,8 @@ def analyse(case, mesh_size_mm):
         sp = split(f["sums"], rom[k])
         rows.append(dict(case=case, step=k + 1, pH=st.pH, T_K=st.T_K, fem_face_deg=f["angle_deg"],
                          rod_deg=rom[k]["rod_deg"], rom_face_deg=rom[k]["rom_face_deg"],
-                         rom_dg_mm=rom[k]["rom_dg"], rom_dw_mm=rom[k]["rom_dw"], sums=f["sums"],
+                         rom_dg_mm=rom[k]["rom_dg"], rom_dw_mm=rom[k]["rom_dw"],
+                         rom_kappa_top_deg_per_mm=rom[k]["kappa_top_deg_per_mm"], sums=f["sums"],
                          **sp))
     return rows, t_fem
 
@@ -209,6 +239,14 @@ def main(argv=None):
               f"{g['lever_mm']:6.2f} | {w['mean_dz_mm']:6.3f} {w['moment_slope_deg']:7.4f} "
               f"{w['formula_slope_deg']:7.4f} {w['lever_mm']:6.2f} | {r['formula_lever_mm']:5.2f} | "
               f"{r['rom_dg_mm']:.3f}, {r['rom_dw_mm']:.3f}")
+    print("own tilts (each region's least-squares tilt about its own centroid, relative to "
+          "the rod, deg; negative: less bending) and the ROM rod's top-element curvature")
+    print(f"{'case':8s} {'st':>2s} {'gel own':>8s} {'I_g/S':>6s} {'wall own':>8s} {'I_w/S':>6s} "
+          f"{'kappa deg/mm':>12s}")
+    for r in rows:
+        g, w = r["gel"], r["wall"]
+        print(f"{r['case']:8s} {r['step']:2d} {g['own_tilt_deg']:+8.3f} {g['I_over_S']:6.3f} "
+              f"{w['own_tilt_deg']:+8.3f} {w['I_over_S']:6.3f} {r['rom_kappa_top_deg_per_mm']:12.4f}")
     out = dict(command="python -m experiments.end_zone_moments " + " ".join(argv or []),
                mesh_mm=args.mesh, fem_wall_time_s=t_fem,
                wall_time_s=time.perf_counter() - t0, rows=rows)
