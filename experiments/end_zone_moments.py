@@ -3,6 +3,11 @@ tilt split exactly into its gel and wall regions' first moments, at every protoc
 
 Run:  python -m experiments.end_zone_moments [--cases C1x4d1 C1x4d05 C1x2d1] [--mesh 2]
                                             [--out FILE.json]      (~40 s per case)
+      python -m experiments.end_zone_moments --cases B2x4 B2x4t05 --mesh 2.5 \
+          --out experiments/results/end_zone_moments_blocks.json     (~2 min)
+
+Two-column blocks are split per column (gel0, wall0, gel1, wall1; each column's hole
+centre for its formula lever), single columns into gel and wall.
 
 ``experiments/end_zone_regions.py`` showed that the ROM's face formula fed with the
 FEM's own region means (the mean gel and wall top offsets from the rod) still misses
@@ -67,6 +72,26 @@ ROM's step is also 27 % too large (3.30 against 2.60 mm at pH 8, the bars' known
 excess), so the route is a top model with the right step and this un-bending, not a
 new lever arm.
 
+The un-bending holds on the two-column blocks too. Their columns' own tilts are large
+and opposite (B2x4 at pH 8: +1.2 / -1.9 deg for the gels), but their I_r / S-weighted sum over kappa and sum_r I_r / S (the face's
+share held about the regions' own centroids) gives one length, L_eff = -own part /
+(kappa sum_r I_r / S):
+
+| case | pH 5 | pH 6 | pH 7 | pH 8 | unloaded |
+| --- | --- | --- | --- | --- | --- |
+| C1x4d1 | 9.4 | 11.7 | 13.2 | 13.0 | 12.3 |
+| C1x4d05 | 10.1 | 12.1 | 13.5 | 13.2 | 12.5 |
+| C1x2d1 | 11.6 | 13.1 | 13.6 | 13.0 | 12.3 |
+| B2x4 | 8.5 | 9.9 | 10.8 | 10.1 | 10.1 |
+| B2x4t05 | - | 10.1 | 10.9 | 10.9 | 11.0 |
+
+(mm, 2 / 2.5 mm meshes). That is about one layer height (h = 10 mm) on every case,
+near the bars' shear-lag length (~9 mm). It is consistent with the curvature falling
+in the top zone together with the gel force that drives it, which relaxes there. The
+ROM's plane-section rod keeps its curvature up to the face. (The split cannot tell a
+rigid rotation of the whole top from the regions' own tilts on the blocks, where
+71 % of a rigid rotation would show in the means' part.)
+
 Cases of ``rom_vs_fem.CASES`` (validation gel, liu SMP, lock_and_unload protocol, 4
 FEM sub-ramps per step, ROM as in rom_vs_fem with end zones).
 """
@@ -103,9 +128,14 @@ def fem_moments(scene, mesh_size_mm):
     def extra(mesh, x):
         if not regs:
             z0 = scene.Lv * scene.h_mm
-            for reg, name in ((0, "gel"), (1, "wall")):
-                nodes, w, _ = R._region_plane(mesh, z0, reg)
-                regs[name] = (nodes, w)
+            if scene.Lh == 1:
+                for reg, name in ((0, "gel"), (1, "wall")):
+                    nodes, w, _ = R._region_plane(mesh, z0, reg)
+                    regs[name] = (nodes, w)
+            else:                     # per column: gel0, wall0, gel1, ...
+                from experiments.end_zone_regions import column_regions
+                for (reg, i), v in column_regions(mesh, z0, scene.D_mm, scene.Lh).items():
+                    regs[f"{'gel' if reg == 0 else 'wall'}{i}"] = v
         return dict(sums=_sums(mesh, x, regs))
     r = R.fem_run(scene, scenes.lock_and_unload(), mesh_size_mm, 4, extra=extra)
     if not r["converged"]:
@@ -171,10 +201,15 @@ def split(sums, rod):
     C = M2 / W - np.outer(c, c)          # the face's covariance in the rod frame
     ab = c[0]
     S = W * C[0, 0]
-    xh = loc["gel"][1][0] / loc["gel"][0]     # deformed hole centre along e_a
+    def hole(name):                  # deformed hole centre of the region's column
+        g = loc["gel" + (name[3:] if name.startswith("gel") else name[4:])]
+        return g[1][0] / g[0]
+    xh = hole("gel" if "gel" in loc else "gel0")
     out = dict(x_bar=ab, x_hole=xh, formula_lever_mm=xh - ab)
+    own_part = 0.0
     # the rod tilts along +e_a; a face that tilts more has its z' falling along e_a
     for name, (Wr, mr, Mr) in loc.items():
+        xh = hole(name)
         Sdz = mr[2]
         M = Mr[0, 2] - ab * Sdz
         ar = mr[0] / Wr                  # the region's own centroid along e_a
@@ -187,12 +222,17 @@ def split(sums, rod):
                          # to the rod (positive: more bending), and its share I_r / S
                          own_tilt_deg=-math.degrees((Mr[0, 2] - ar * Sdz) / Ir),
                          I_over_S=Ir / S)
+        own_part += out[name]["own_tilt_deg"] * Ir / S
     bx, by = np.linalg.solve(C[:2, :2], C[:2, 2])
     out["rel_ols_deg"] = -math.degrees(math.atan(bx))
     n = np.linalg.eigh(C)[1][:, 0]
     n = n if n[2] > 0 else -n
     out["rel_tls_deg"] = math.degrees(math.atan2(n[0], n[2]))
     out["rel_tls_b_deg"] = math.degrees(math.atan2(n[1], n[2]))
+    # the regions' own tilts weighted by I_r / S, and the rest: their means at their
+    # own centroids
+    out["own_tilt_part_deg"] = own_part
+    out["means_part_deg"] = out["rel_ols_deg"] - own_part
     return out
 
 
@@ -231,6 +271,8 @@ def main(argv=None):
           f"{'relTLS':>7s} {'relOLS':>7s} | {'gel':>6s} {'M/S':>7s} {'form':>7s} {'lever':>6s} | "
           f"{'wall':>6s} {'M/S':>7s} {'form':>7s} {'lever':>6s} | {'x_h':>5s} | ROM dg, dw")
     for r in rows:
+        if "gel" not in r:
+            continue
         g, w = r["gel"], r["wall"]
         print(f"{r['case']:8s} {r['step']:2d} {r['pH']:4.1f} {r['T_K']:4.0f} "
               f"{r['fem_face_deg']:7.4f} {r['rod_deg']:7.4f} {r['rom_face_deg']:7.4f} "
@@ -240,13 +282,17 @@ def main(argv=None):
               f"{w['formula_slope_deg']:7.4f} {w['lever_mm']:6.2f} | {r['formula_lever_mm']:5.2f} | "
               f"{r['rom_dg_mm']:.3f}, {r['rom_dw_mm']:.3f}")
     print("own tilts (each region's least-squares tilt about its own centroid, relative to "
-          "the rod, deg; negative: less bending) and the ROM rod's top-element curvature")
-    print(f"{'case':8s} {'st':>2s} {'gel own':>8s} {'I_g/S':>6s} {'wall own':>8s} {'I_w/S':>6s} "
-          f"{'kappa deg/mm':>12s}")
+          "the rod, deg; negative: less bending), as lengths L = -tilt / kappa (mm, kappa the "
+          "ROM rod's top-element curvature), and the face's tilt split into the own tilts' "
+          "part and the means' (at their own centroids)")
     for r in rows:
-        g, w = r["gel"], r["wall"]
-        print(f"{r['case']:8s} {r['step']:2d} {g['own_tilt_deg']:+8.3f} {g['I_over_S']:6.3f} "
-              f"{w['own_tilt_deg']:+8.3f} {w['I_over_S']:6.3f} {r['rom_kappa_top_deg_per_mm']:12.4f}")
+        k = r["rom_kappa_top_deg_per_mm"]
+        regs = [n for n in r if n.startswith(("gel", "wall"))]
+        parts = " ".join(f"{n} {r[n]['own_tilt_deg']:+.3f} (L {-r[n]['own_tilt_deg'] / k:5.1f}, "
+                         f"I/S {r[n]['I_over_S']:.3f})" if k > 0 else n for n in regs)
+        print(f"{r['case']:8s} {r['step']:2d} pH {r['pH']:3.1f} T {r['T_K']:3.0f} kappa {k:.4f} | "
+              f"{parts} | own {r['own_tilt_part_deg']:+.3f} means {r['means_part_deg']:+.3f} "
+              f"rel {r['rel_ols_deg']:+.3f}")
     out = dict(command="python -m experiments.end_zone_moments " + " ".join(argv or []),
                mesh_mm=args.mesh, fem_wall_time_s=t_fem,
                wall_time_s=time.perf_counter() - t0, rows=rows)
