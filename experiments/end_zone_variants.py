@@ -43,7 +43,14 @@ Variants (``solver.rom.end_zones`` has the model and its constants):
   Table 1, 389 / 411 N against N* 265 / 288 N; unloaded -242 / -292 N against -29 / -42
   N), and the gel relaxes to its zero-stress stretch at its lateral state (secant: 0.29 /
   0.28 after Table 1, -0.22 / -0.23 unloaded, where N* / EA_g is 0.15 / -0.04); scanned
-  with BETA_TOP 6 / 20 / 40 (the relief shorter for the larger secant strain).
+  with BETA_TOP 6 / 20 / 40 (the relief shorter for the larger secant strain);
+* ``own-centroids`` (session 16): each column's wall offset at the wall's own centroid
+  instead of the hole centre, the natural split of ``end_zone_moments`` (only eccentric
+  cores change);
+* ``unbend (f)`` (session 16): the face normal turned back by the rod's top curvature
+  times the bars' relief length f (area-weighted), as a rigid rotation of the top: the
+  un-bending ``end_zone_moments`` measures (8.5-13.6 mm);
+* ``own-centroids + unbend (f)``: both.
 
 Measured (session 12, 24 sub-steps, against the FEM's time-converged references;
 angle error after Table 1 / after unloading, %, and the largest of the single columns'
@@ -64,6 +71,9 @@ they say otherwise):
 | own-force (6, 0.2) | +12.3 / -88.7 | +5.2 / -40.9 | +4.2 / -15.7 | +7.7 / -37.8 | +20.2 / -70.9 | 74.4 |
 | own-force (20, 0.2) | +6.4 / -11.9 | +2.3 / -5.2 | +2.7 / -0.3 | +4.5 / -2.1 | +12.3 / -4.9 | 7.7 |
 | own-force (40, 0.2) | +4.2 / +30.6 | +1.2 / +7.5 | +2.2 / +5.1 | +3.3 / +10.7 | +9.5 / +18.6 | 18.1 |
+| own-centroids (session 16) | +4.0 / +12.4 | +0.8 / -1.9 | +1.9 / +1.0 | +3.1 / -2.5 | +69.8 / +104.8 | 1.7 |
+| unbend (f) | -51.3 / -80.1 | -28.7 / -29.5 | -13.2 / -10.8 | -26.6 / -30.3 | -37.3 / -51.1 | 1.7 |
+| own-centroids + unbend (f) | -51.3 / -80.1 | -28.7 / -29.5 | -13.2 / -10.8 | -26.6 / -30.3 | +22.1 / +50.4 | 1.7 |
 
 A stiffer hoop restraint in the relief (step-tangent, instantaneous-hoop) scores better
 here, the wall's E_eff (bars) worse, the relaxed wall worse again after Table 1 (6
@@ -77,6 +87,16 @@ too large on the two-column blocks (the end zones' change B2x4 -0.427 against th
 -0.394 deg, ``end_zone_linear3d``), which its lower Table 1 angles no longer hide.
 ``held-gel`` and ``own-force`` also put the single columns' tips off (1 x 2 unloaded: 6.0
 % / 6.3 % at BETA_TOP 20, 20 % at 40).
+The session-16 variants take ``end_zone_moments``' two pieces one at a time into the
+bars. With the wall at its own centroid the curling column's face carries the whole
+gel-over-wall step across the core's offset. The FEM's un-bending (-1.00 deg at pH 8)
+cancels that step there; the bars' does not. Their step is 27 % too large and they
+un-bend only as a variant, so the face ends 70 % high. Adding the un-bending brings it
+to +22 %, about the step's excess. As a rigid rotation, though, the un-bending takes
+13-51 % off every two-column block. Their FEM faces hold it in the columns' own tilts,
+not in a turn of the whole top (``end_zone_moments --cases B2x4 B2x4t05``). So neither
+piece can go into the bars alone: the step's size, the un-bending per region and the
+within-column patterns have to be built together.
 """
 from __future__ import annotations
 
@@ -208,6 +228,64 @@ class OwnForce(EndZones):
                 gE[z], Einf)
 
 
+
+class OwnCentroids(EndZones):
+    """Each column's wall offset at the wall's own centroid, the gel's at the hole centre
+    (``end_zone_moments``: the natural split of the face)."""
+
+    def __init__(self, model, *args):
+        super().__init__(model, *args)
+        sc = model.scene
+        D, Lh = sc.D_mm, sc.Lh
+        Ac = math.pi * D * D / 4 if sc.outer == "circle" else D * D
+        self._wc = [((Ac * (i * D - 0.5 * (Lh - 1) * D) - c["Ag"] * c["xg"]) / c["Aw"],
+                     -c["Ag"] * c["yg"] / c["Aw"]) for i, c in enumerate(self.cols[0]["per"])]
+
+    def corrections(self):
+        dwm, _, _, ub = super().corrections()
+        per = self.cols[0]["per"]
+        su = sum(c["Ag"] * self.dg[i] * c["xg"] + c["Aw"] * self.dw[i] * self._wc[i][0]
+                 for i, c in enumerate(per)) / self.Iu
+        sv = sum(c["Ag"] * self.dg[i] * c["yg"] + c["Aw"] * self.dw[i] * self._wc[i][1]
+                 for i, c in enumerate(per)) / self.Iv
+        mux, muy = self._lateral_stretch()
+        return dwm, su / mux, sv / muy, ub
+
+
+class _Unbend:
+    """The top un-bends: the face normal turned back by the rod's top curvature times the
+    bars' relief length f (area-weighted over the columns), as if the curvature fell with
+    N* over the relief zone (``end_zone_moments``: measured 8.5-13.6 mm)."""
+
+    def _relief(self, top):
+        rel = super()._relief(top)
+        per = self.cols[0]["per"]
+        w = [(c["Ag"] + c["Aw"], r[1]) for c, r in zip(per, rel) if r is not None]
+        self._f = sum(a * f for a, f in w) / sum(a for a, _ in w) if w else 0.0
+        return rel
+
+    def tip(self):
+        m = self.m
+        P, t = m._local_nodes()
+        tt = t[0, 0]
+        keep = tt[-1].copy()
+        tt[-1] = keep - getattr(self, "_f", 0.0) * (keep - tt[-2]) / m.sec.Le
+        orig = m._local_nodes
+        m._local_nodes = lambda: (P, t)
+        try:
+            return super().tip()
+        finally:
+            m._local_nodes = orig
+
+
+class UnbendBars(_Unbend, EndZones):
+    pass
+
+
+class UnbendOwn(_Unbend, OwnCentroids):
+    pass
+
+
 VARIANTS = {
     "bars": lambda m: EndZones(m),
     "step-tangent (6, 0.2)": lambda m: StepTangent(m, 6.0, 0.2),
@@ -218,6 +296,9 @@ VARIANTS = {
     "step-modulus (5, 0.1)": lambda m: StepModulus(m, 5.0, 0.1),
     "shared-rubbery": lambda m: SharedRubbery(m),
     "held-gel": lambda m: HeldGel(m),
+    "own-centroids": lambda m: OwnCentroids(m),
+    "unbend (f)": lambda m: UnbendBars(m),
+    "own-centroids + unbend (f)": lambda m: UnbendOwn(m),
     **{f"own-force ({b:g}, 0.2)": (lambda m, b=b: OwnForce(m, b, 0.2)) for b in (6.0, 20.0, 40.0)},
 }
 
