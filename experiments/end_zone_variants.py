@@ -93,7 +93,7 @@ gel-over-wall step across the core's offset. The FEM's un-bending (-1.00 deg at 
 cancels that step there; the bars' does not. Their step is 27 % too large and they
 un-bend only as a variant, so the face ends 70 % high. Adding the un-bending brings it
 to +22 %, about the step's excess. As a rigid rotation, though, the un-bending takes
-13-51 % off every two-column block, whose bars now land within 4 %. Then either the
+13-51 % off every two-column block, whose bars land within 4 % after Table 1. Then either the
 blocks' un-bending is not a turn of the whole top, or the bars overstate their other
 terms by as much: the moments' split cannot tell these apart on the blocks
 (``end_zone_moments``, its docstring). So neither piece can go into the bars alone. The
