@@ -1,8 +1,9 @@
 """Multi-core batch stepping: the batch split into contiguous chunks, one per thread.
 
 Each chunk runs the serial ``batch_step`` of its kernel on views of the batched
-arrays, with its own row of the work buffers (wbuf, ibuf: one row per chunk), so every copy's arithmetic is the
-serial one and results are bit-identical to ``batch_step`` on the whole batch.
+arrays, with its own row of the work buffers (wbuf, ibuf: one row per chunk), so every
+copy's arithmetic is the serial one and results are bit-identical to ``batch_step`` on
+the whole batch.
 """
 from numba import njit, prange
 

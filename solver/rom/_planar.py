@@ -31,13 +31,12 @@ step (1 Newton iteration) ~35-40 us, see ``experiments/bench_rom.py``.
 """
 import math
 
-import numpy as np
 from numba import njit
 
 from ._linalg import (_copy1, _copy2, block_tridiag_solve, copy_material_state,
                       dot_nodes, line_search_next)
-from ._workspace import (material_size, material_views, newton_size, newton_views,
-                         stimulus_size, stimulus_views, take1, take2)
+from ._workspace import (fit_buffers, material_size, material_views, newton_size,
+                         newton_views, stimulus_size, stimulus_views, take1, take2)
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
                        zone_temperature)
 from ._stimulus import gel_step_targets, gel_substep_pH
@@ -311,10 +310,7 @@ def batch_step(Qc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_c_all, cq_c_all, 
     n_cells = pH_c_all.shape[1]
     n_z = T_c_all.shape[1]
     nf, ni = work_sizes(n, n_pts, nb, n_g, n_sh, n_cq, n_cqh, n_cells, n_z)
-    if wbuf.shape[0] < nf:
-        wbuf = np.zeros(nf)
-    if ibuf.shape[0] < ni:
-        ibuf = np.zeros(ni, dtype=np.int64)
+    wbuf, ibuf = fit_buffers(wbuf, ibuf, nf, ni)
     Qs, o = take2(wbuf, 0, n, 3)
     Qit, o = take2(wbuf, o, n, 3)
     Qtry, o = take2(wbuf, o, n, 3)

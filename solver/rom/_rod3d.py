@@ -37,14 +37,13 @@ forces 2 us (+17 us with the tangent), 6 x 6 block solve 13 us; one control step
 """
 import math
 
-import numpy as np
 from numba import njit
 
 from ._linalg import (_copy1, _copy2, _copy3, block_tridiag_solve, copy_material_state,
                       dot_nodes, line_search_next)
 from ._cell_law import sections_cl
-from ._workspace import (material_size, material_views, newton_size, newton_views,
-                         stimulus_size, stimulus_views, take1, take2, take3)
+from ._workspace import (fit_buffers, material_size, material_views, newton_size,
+                         newton_views, stimulus_size, stimulus_views, take1, take2, take3)
 from ._planar import (OP_DPEN, OP_EQUIL, OP_FREF, OP_KPEN, OP_LAW, OP_LREF, OP_MAXCUT,
                       OP_MAXIT, OP_MAXLS, OP_TABLE, OP_TAUT, OP_TOL)
 from ._section import (SP_EINF, SP_NU, cell_gel_weights, sections, smp_zone_coeffs, zone_dxi,
@@ -606,10 +605,7 @@ def batch_step(Xc_all, qc_all, fcc_all, e_c_all, h_c_all, g_c_all, hs_c_all, sr_
     n_cq = cq_c_all.shape[2]
     n_cqh = cqh_c_all.shape[2]
     nf, ni = work_sizes(R, n, n_pts, nb, n_g, n_sh, n_cq, n_cqh, n_cells, n_z)
-    if wbuf.shape[0] < nf:
-        wbuf = np.zeros(nf)
-    if ibuf.shape[0] < ni:
-        ibuf = np.zeros(ni, dtype=np.int64)
+    wbuf, ibuf = fit_buffers(wbuf, ibuf, nf, ni)
     Xs, o = take3(wbuf, 0, R, n, 3)
     qs, o = take3(wbuf, o, R, n, 4)
     Xit, o = take3(wbuf, o, R, n, 3)

@@ -10,7 +10,19 @@ every other entry is written before it is read within a call, as between the cop
 one call already. A buffer shorter than the kernel's ``work_sizes`` (an empty one, say)
 is replaced by a fresh zero buffer: the old per-call allocation.
 """
+import numpy as np
 from numba import njit
+
+
+@njit(cache=True, inline="always")
+def fit_buffers(wbuf, ibuf, nf, ni):
+    """(wbuf, ibuf), each replaced by a fresh zero buffer where shorter than the kernel's
+    ``work_sizes`` (nf floats, ni ints): the old per-call allocation."""
+    if wbuf.shape[0] < nf:
+        wbuf = np.zeros(nf)
+    if ibuf.shape[0] < ni:
+        ibuf = np.zeros(ni, dtype=np.int64)
+    return wbuf, ibuf
 
 
 @njit(cache=True, inline="always")
