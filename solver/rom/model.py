@@ -40,7 +40,8 @@ from ..materials.smp_params import get_smp_preset
 from ..scenes.scene import Scene
 from . import _planar
 from . import _rod3d
-from ._inputs import first_outside
+from ._entry import compiled_entry
+from ._inputs import first_outside, stage
 from .gel_tables import gel_tables, pi_tables
 from .section import CC_SIZE, build_sections, cell_constants
 
@@ -75,12 +76,17 @@ def _per_zone(name, value, B, nz, lo, hi, out):
             raise ValueError(f"{name}={value!r} is outside the valid range [{lo}, {hi}]")
         out.fill(value)
         return out
-    a = np.asarray(value, dtype=np.float64)
-    if a.ndim == 0 or a.shape == (nz,) or a.shape == (B, nz):
-        out[...] = a
+    if type(value) is np.ndarray and value.dtype == np.float64 and 1 <= value.ndim <= 2:
+        i = stage(value, out, lo, hi)          # the common case in one numba call
+        a = value
     else:
+        a = np.asarray(value, dtype=np.float64)
+        i = -2
+        if a.ndim == 0 or a.shape == (nz,) or a.shape == (B, nz):
+            out[...] = a
+            i = first_outside(out, lo, hi)
+    if i == -2:
         raise ValueError(f"{name} has shape {a.shape}; expected a scalar, ({nz},) or ({B}, {nz})")
-    i = first_outside(out, lo, hi)
     if i >= 0:
         raise ValueError(f"{name} has entry {float(out.ravel()[i])!r} outside the valid range "
                          f"[{lo}, {hi}]")
@@ -255,6 +261,8 @@ class RomModel:
         self._in_dt = np.zeros(B)
         self._in_F = np.zeros((B, 3))
         self._all = np.ones(B, dtype=np.bool_)
+        self._act = np.ones(B, dtype=np.bool_)
+        self._entry = None
         F = np.asarray(self.scene.tip_force_N, dtype=float)
         if F.shape != (3,) or not np.all(np.isfinite(F)):
             raise ValueError(f"scene.tip_force_N={self.scene.tip_force_N!r} must be 3 finite "
@@ -352,11 +360,12 @@ class RomModel:
         if active is None:
             act = self._all
         else:
-            act = np.ascontiguousarray(np.broadcast_to(np.asarray(active, dtype=np.bool_), (B,)))
+            act = self._act
+            act[...] = np.broadcast_to(np.asarray(active, dtype=np.bool_), (B,))
         conv = np.zeros(B, dtype=np.bool_)
         iters = np.zeros(B, dtype=np.int64)
         nsub = np.zeros(B, dtype=np.int64)
-        self._run(pH, T, dt, F, act, conv, iters, nsub)
+        self._run(pH, T, dt, F, act, conv, iters, nsub, own=True)
         if active is not None:
             conv[~act] = True
         return StepStatus(conv, iters, nsub)
@@ -385,7 +394,11 @@ class RomModel:
                 self.ptau, self.opts, s.rod_rot, self.obj_kind, self.obj_r, self.obj_c,
                 self.obj_a)
 
-    def _run(self, pH, T, dt, F, act, conv, iters, nsub):
+    def _run(self, pH, T, dt, F, act, conv, iters, nsub, own=False):
+        """Call the batch kernel. ``own``: the inputs are ``step``'s own staging arrays
+        (``_in_*``, ``_all`` / ``_act``) and fresh status arrays, so the argument types
+        never change and, after the first call, the compiled overload's entry point is
+        called directly: numba's dispatch (typing ~55 arguments) cost ~2 us a step."""
         if self._args is None:
             self._args = self._static_args()
         nch = self._n_chunks()
@@ -405,15 +418,21 @@ class RomModel:
                                        conv, iters, nsub, wb, ib)
             return
         if self.kernel == "planar":
-            _planar.batch_step(self._Q, self._e, self._h, self._g, self._hs, self._sr,
-                               self._cq, self._cqh, self._pH, self._T,
-                               self._F, self._t, pH, T, dt, F, act, *self._args,
-                               conv, iters, nsub, self._wrow, self._irow)
+            kern = _planar.batch_step
+            a = (self._Q, self._e, self._h, self._g, self._hs, self._sr, self._cq, self._cqh,
+                 self._pH, self._T, self._F, self._t, pH, T, dt, F, act, *self._args,
+                 conv, iters, nsub, self._wrow, self._irow)
         else:
-            _rod3d.batch_step(self._X, self._q, self._fc, self._e, self._h, self._g, self._hs,
-                              self._sr, self._cq, self._cqh, self._pH, self._T, self._F,
-                              self._t, pH, T, dt, F, act, *self._args, conv, iters, nsub,
-                              self._wrow, self._irow)
+            kern = _rod3d.batch_step
+            a = (self._X, self._q, self._fc, self._e, self._h, self._g, self._hs, self._sr,
+                 self._cq, self._cqh, self._pH, self._T, self._F, self._t, pH, T, dt, F,
+                 act, *self._args, conv, iters, nsub, self._wrow, self._irow)
+        if own and self._entry:
+            self._entry(*a)
+            return
+        kern(*a)
+        if own and self._entry is None:
+            self._entry = compiled_entry(kern, a)
 
     # ----------------------------------------------------------------- accessors
     @property

@@ -198,6 +198,10 @@ def test_simulate_entry_and_result_fields():
     (lambda m: m.step(np.array([4.0, np.nan]), 300.0, 1.0), r"pH_per_zone has entry nan"),
     (lambda m: m.step(4.0, np.array([[300.0, 451.0]]), 1.0), r"T_per_zone has entry 451.0"),
     (lambda m: m.step(4.0, 100.0, 1.0), "T_per_zone"),
+    (lambda m: m.step(np.full((2, 2), 4.0), 300.0, 1.0), r"pH_per_zone has shape \(2, 2\)"),
+    (lambda m: m.step(np.full((1, 2, 1), 4.0), 300.0, 1.0), r"pH_per_zone has shape"),
+    (lambda m: m.step([4.0, 14.5], 300.0, 1.0), r"pH_per_zone has entry 14.5"),
+    (lambda m: m.step(np.array([4, 15]), 300.0, 1.0), r"pH_per_zone has entry 15.0"),
     (lambda m: m.step(4.0, 300.0, -1.0), "dt_s"),
     (lambda m: m.step(4.0, 300.0, float("nan")), "dt_s"),
     (lambda m: m.step(4.0, 300.0, 1.0, tip_force_N=(0.0, 1.0, 0.0)), "out-of-plane"),
@@ -207,6 +211,31 @@ def test_bad_input_is_refused(call, name):
     m = RomModel(scenes.bending_block(3, 2, 0.5))
     with pytest.raises(ValueError, match=name):
         call(m)
+
+
+def test_a_refused_step_changes_nothing_and_later_steps_match_a_fresh_model():
+    sc = scenes.bending_block(3, 2, 0.5)
+    a, b = RomModel(sc, batch_size=2), RomModel(sc, batch_size=2)
+    a.step(5.0, 360.0, 600.0)
+    assert a._entry                            # the direct call of the compiled kernel
+    x0 = a.node_positions_mm().copy()
+    with pytest.raises(ValueError, match="T_per_zone"):
+        a.step(np.full((2, 2), 6.0), np.array([[360.0, 360.0], [360.0, np.inf]]), 600.0)
+    np.testing.assert_array_equal(a.node_positions_mm(), x0)
+    b.step(5.0, 360.0, 600.0)
+    # every form of stimulus and mask goes through the same kernel as the dispatcher's
+    for pH, T, act in ((6.0, 360.0, None), ([7.0, 6.5], np.array([360.0, 340.0]), [True, False]),
+                       (np.array([[7.5, 7.0], [6.0, 6.0]]), 330.0, np.array([False, True])),
+                       (np.array([8, 8]), 360, (True, True))):
+        sa = a.step(pH, T, 600.0, active=act)
+        pHb = np.broadcast_to(np.asarray(pH, float), (2, 2)).copy()
+        Tb = np.broadcast_to(np.asarray(T, float), (2, 2)).copy()
+        actb = np.ones(2, bool) if act is None else np.asarray(act, bool)
+        conv, its, ns = np.zeros(2, bool), np.zeros(2, np.int64), np.zeros(2, np.int64)
+        b._run(pHb, Tb, np.full(2, 600.0), np.zeros((2, 3)), actb, conv, its, ns)
+        np.testing.assert_array_equal(a.node_positions_mm(), b.node_positions_mm())
+        np.testing.assert_array_equal(sa.iterations, its)
+        assert sa.ok
 
 
 def test_bad_options_are_refused():
