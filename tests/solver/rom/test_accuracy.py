@@ -32,6 +32,8 @@ from solver import scenes
 from solver.materials import fig3a_validation
 from solver.scenes import Protocol, Step
 
+from ._fem_compare import assert_matches_fem
+
 REF_PATH = Path(__file__).resolve().parents[2] / "data" / "fem_reference.json"
 REGEN = "python -m experiments.rom_vs_fem --write-reference"
 REF = json.loads(REF_PATH.read_text())       # checked in; a missing file fails collection
@@ -123,18 +125,8 @@ def _params():
 @pytest.mark.parametrize("case,proto,qty", _params())
 def test_rom_matches_fem(case, proto, qty):
     sc, h = rom_history(case)
-    i = 6 if proto == "table1" else 7
-    fem = REF["cases"][case][proto]
-    assert "angle_deg_converged" in fem, f"{case} {proto}: no time-converged FEM value: {REGEN}"
-    if qty == "angle":
-        a_r, a_f = float(h["bending_angle_deg"][i]), fem["angle_deg_converged"]
-        err = abs(a_r - a_f) / abs(a_f)
-        assert err < ANGLE_TOL, f"angle ROM {a_r:.4f} FEM {a_f:.4f} deg: {100 * err:.2f} %"
-    else:
-        t_r, t_f = np.asarray(h["tip_position_mm"][i]), np.asarray(fem["tip_mm_converged"])
-        X = np.array([0.5 * (sc.Lh - 1) * sc.D_mm, 0.0, sc.length_mm])
-        err = np.linalg.norm(t_r - t_f) / np.linalg.norm(t_f - X)
-        assert err < TIP_TOL, f"tip ROM {t_r} FEM {t_f}: {100 * err:.2f} % of the displacement"
+    assert_matches_fem(sc, h, 6 if proto == "table1" else 7, REF["cases"][case][proto], qty,
+                       ANGLE_TOL, TIP_TOL, REGEN)
 
 
 def _stiffness(T_K, st):

@@ -1,0 +1,99 @@
+"""ROM against the converged full model with one column actuated (the envs' control
+mode; tests/data/fem_column_reference.json, ``python -m experiments.column_actuation
+--write-reference``).
+
+The reference stores its protocol (``experiments.column_actuation.one_column``): column
+``column`` of the block goes from pH 2 to 8 at 360 K with the others at pH 2, is cooled
+to 295 K ("actuated", after step 7), then every column returns to pH 2 at 295 K
+("unload", after step 8). The FEM values are the reference mesh's corrected for its
+time steps (``angle_deg_converged``); the ROM runs as in test_accuracy.py. Targets as
+there: angle within 3 % of the FEM's, tip within 3 % of the FEM's tip displacement.
+"""
+from __future__ import annotations
+
+import functools
+import json
+from pathlib import Path
+
+import pytest
+
+from solver import scenes
+from solver.materials import fig3a_validation
+from solver.scenes import Protocol, Step
+
+from ._fem_compare import assert_matches_fem
+
+REF_PATH = Path(__file__).resolve().parents[2] / "data" / "fem_column_reference.json"
+REGEN = "python -m experiments.column_actuation --write-reference"
+REF = json.loads(REF_PATH.read_text())       # checked in; a missing file fails collection
+GEL = fig3a_validation(0.10)
+ANGLE_TOL, TIP_TOL = 0.03, 0.03
+ROM_SUBSTEPS = 24
+STATES = {"actuated": 6, "unload": 7}
+
+#: (case, state, quantity) -> measured relative error (``python -m
+#: experiments.column_actuation`` prints them). Why: on the 4-layer blocks the ROM's
+#: tip lies 0.23-0.33 mm too far along the bending direction (of 3.2-3.9 mm; 0.6-0.8 %
+#: of the length) while its face angle is within 1.0-2.5 %. The FEM's section
+#: centroids follow the rod to 0.05 mm up to the top layer and fall behind it there:
+#: the free top layer bends less than a plane-section rod (the un-bending of
+#: ``experiments/end_zone_moments.py``), which the end zones do not model. The miss
+#: shrinks with the length: 2.4-2.6 % on 2 x 8, 1.4 % on Bend-v0's 2 x 20 block.
+KNOWN_MISSES = {
+    ("B2x4t05c0", "actuated", "tip"): 0.073,
+    ("B2x4t05c0", "unload", "tip"): 0.072,
+    ("B2x4t05c1", "actuated", "tip"): 0.077,
+    ("B2x4t05c1", "unload", "tip"): 0.076,
+    ("C2x4d1c0", "actuated", "tip"): 0.084,
+    ("C2x4d1c0", "unload", "tip"): 0.083,
+}
+
+
+def make_scene(spec):
+    if spec["kind"] == "bending":
+        return scenes.bending_block(spec["Lh"], spec["Lv"], spec["xi_t"], zones="column",
+                                    gel=GEL, smp=REF["smp"])
+    return scenes.curling_block(spec["Lv"], spec["xi_d"], Lh=spec["Lh"], xi_t_mm=spec["xi_t"],
+                                zones="column", gel=GEL, smp=REF["smp"])
+
+
+def protocol(entry):
+    """The reference's protocol (its steps: pH per zone = column, T, duration)."""
+    return Protocol(tuple(Step(pH=tuple(st["pH"]), T_K=st["T_K"], duration_s=st["duration_s"])
+                          for st in entry["protocol"]))
+
+
+@functools.lru_cache(maxsize=None)
+def rom_history(case):
+    from solver.rom import simulate_rom
+    e = REF["cases"][case]
+    sc = make_scene(e["spec"])
+    r = simulate_rom(sc, protocol(e), ramp=True, time_substeps=ROM_SUBSTEPS, end_zones=True)
+    assert r.converged, r.message
+    return sc, r.history
+
+
+def test_the_reference_has_the_envs_block():
+    """Bend-v0's block (2 x 20, xi_t 0.5) is among the cases, time-converged."""
+    e = REF["cases"].get("B2x20t05c0")
+    assert e is not None, f"B2x20t05c0 missing from {REF_PATH}: {REGEN}"
+    assert all("angle_deg_converged" in e[s] for s in STATES)
+
+
+def _params():
+    out = []
+    for c in REF["cases"]:
+        for s in STATES:
+            for q in ("angle", "tip"):
+                err = KNOWN_MISSES.get((c, s, q))
+                marks = [] if err is None else [pytest.mark.xfail(strict=True, reason=(
+                    f"ROM {q} error {100 * err:.1f} % > 3 % (measured)"))]
+                out.append(pytest.param(c, s, q, marks=marks, id=f"{c}-{s}-{q}"))
+    return out
+
+
+@pytest.mark.parametrize("case,state,qty", _params())
+def test_rom_matches_fem_with_one_column_actuated(case, state, qty):
+    sc, h = rom_history(case)
+    assert_matches_fem(sc, h, STATES[state], REF["cases"][case][state], qty, ANGLE_TOL, TIP_TOL,
+                       REGEN)
