@@ -32,7 +32,7 @@ from solver import scenes
 from solver.materials import fig3a_validation
 from solver.scenes import Protocol, Step
 
-from ._fem_compare import assert_matches_fem
+from ._fem_compare import assert_matches_fem, case_params, make_scene as _make_scene
 
 REF_PATH = Path(__file__).resolve().parents[2] / "data" / "fem_reference.json"
 REGEN = "python -m experiments.rom_vs_fem --write-reference"
@@ -86,11 +86,7 @@ def _ref(key):
 
 
 def make_scene(spec):
-    if spec["kind"] == "bending":
-        return scenes.bending_block(spec["Lh"], spec["Lv"], spec["xi_t"], gel=GEL,
-                                    smp=REF["smp"])
-    return scenes.curling_block(spec["Lv"], spec["xi_d"], Lh=spec["Lh"],
-                                xi_t_mm=spec["xi_t"], gel=GEL, smp=REF["smp"])
+    return _make_scene(spec, GEL, REF["smp"])
 
 
 @functools.lru_cache(maxsize=None)
@@ -104,22 +100,11 @@ def rom_history(case):
 
 
 def _params():
-    out = []
-    for case, e in REF["cases"].items():
-        for proto in ("table1", "unload"):
-            for qty in ("angle", "tip"):
-                if qty == "angle" and abs(e[proto]["angle_deg"]) < 1e-3:
-                    continue                  # symmetric column: no bending to compare
-                key = (case, proto, qty)
-                marks = []
-                if key in KNOWN_MISSES:
-                    marks = [pytest.mark.xfail(strict=True, reason=(
-                        f"ROM {qty} error {100 * KNOWN_MISSES[key]:.1f} % > "
-                        f"{100 * (ANGLE_TOL if qty == 'angle' else TIP_TOL):.0f} % "
-                        f"(measured; see experiments/rom_vs_fem.py)"))]
-                out.append(pytest.param(case, proto, qty, marks=marks,
-                                        id=f"{case}-{proto}-{qty}"))
-    return out
+    # a symmetric column does not bend: no angle to compare
+    return case_params(REF["cases"], ("table1", "unload"), KNOWN_MISSES,
+                       {"angle": ANGLE_TOL, "tip": TIP_TOL}, "experiments/rom_vs_fem.py",
+                       skip=lambda c, p, q: q == "angle"
+                       and abs(REF["cases"][c][p]["angle_deg"]) < 1e-3)
 
 
 @pytest.mark.parametrize("case,proto,qty", _params())

@@ -17,11 +17,10 @@ from pathlib import Path
 
 import pytest
 
-from solver import scenes
 from solver.materials import fig3a_validation
 from solver.scenes import Protocol, Step
 
-from ._fem_compare import assert_matches_fem
+from ._fem_compare import assert_matches_fem, case_params, make_scene as _make_scene
 
 REF_PATH = Path(__file__).resolve().parents[2] / "data" / "fem_column_reference.json"
 REGEN = "python -m experiments.column_actuation --write-reference"
@@ -50,11 +49,7 @@ KNOWN_MISSES = {
 
 
 def make_scene(spec):
-    if spec["kind"] == "bending":
-        return scenes.bending_block(spec["Lh"], spec["Lv"], spec["xi_t"], zones="column",
-                                    gel=GEL, smp=REF["smp"])
-    return scenes.curling_block(spec["Lv"], spec["xi_d"], Lh=spec["Lh"], xi_t_mm=spec["xi_t"],
-                                zones="column", gel=GEL, smp=REF["smp"])
+    return _make_scene(spec, GEL, REF["smp"], zones="column")
 
 
 def protocol(entry):
@@ -81,15 +76,8 @@ def test_the_reference_has_the_envs_block():
 
 
 def _params():
-    out = []
-    for c in REF["cases"]:
-        for s in STATES:
-            for q in ("angle", "tip"):
-                err = KNOWN_MISSES.get((c, s, q))
-                marks = [] if err is None else [pytest.mark.xfail(strict=True, reason=(
-                    f"ROM {q} error {100 * err:.1f} % > 3 % (measured)"))]
-                out.append(pytest.param(c, s, q, marks=marks, id=f"{c}-{s}-{q}"))
-    return out
+    return case_params(REF["cases"], STATES, KNOWN_MISSES, {"angle": ANGLE_TOL, "tip": TIP_TOL},
+                       "experiments/column_actuation.py")
 
 
 @pytest.mark.parametrize("case,state,qty", _params())
