@@ -1,12 +1,14 @@
 """Error against run time of every fidelity on bending and curling blocks (ROM vs FEM).
 
-Run:  python -m experiments.error_vs_runtime [--quick] --out FILE.json
+Run:  python -m experiments.error_vs_runtime [--quick] --out FILE.json [--cases K ...]
 For each scene (``case_scenes``) and fidelity (ROM with 1, 2, 4 elements per unit;
 full FEM at 3+ mesh sizes) the bending angle and tip position under the paper's Table
-1, the relative error against the finest full-model run of that scene (the reference,
+1 (or the case's own protocol), the relative error against the finest full-model run of that scene (the reference,
 whose own discretisation error is estimated from the two finest meshes), and the wall
 time. Writes the JSON (per case: scene, model, resolution, error_rel, tip_error_rel,
-wall_time_s, ...), a Pareto plot next to it, and prints a table per scene.
+wall_time_s, ...), a Pareto plot next to it, and prints a table per scene. ``--cases``
+(indices into ``case_scenes``) runs only those and keeps the other cases of an existing
+``--out`` file.
 """
 from __future__ import annotations
 
@@ -19,6 +21,7 @@ import numpy as np
 
 from experiments.rom_vs_fem import mesh_spec
 from solver import scenes, simulate
+from solver.scenes import Protocol
 from solver.materials import fig3a_validation
 
 
@@ -31,16 +34,25 @@ def case_scenes(quick: bool):
     or more columns do not converge: the St Venant-Kirchhoff wall collapses at the shared
     wall's top; ``experiments/rom_vs_fem.py``, CASES) and a curling column (Lv 4, xi_d 1 mm)
     on 4 / 3 / 2 / 1.5 mm, 1.5 mm with 3 gel elements radially and 1 mm, the last of each
-    the reference (as ``rom_vs_fem``'s); mesh entries as ``rom_vs_fem.mesh_spec``."""
+    the reference (as ``rom_vs_fem``'s); mesh entries as ``rom_vs_fem.mesh_spec``. And
+    Bend-v0's block (2 x 20, xi_t 0.5) with one column actuated and locked, the envs'
+    load case (``column_actuation.one_column`` without its unloading step) on 5 / 4 / 3
+    mm and 3 mm with 2 gel elements radially. The fourth entry: the protocol (None:
+    Table 1)."""
     gel = fig3a_validation(0.10)
     if quick:
         return [("bending_block(2, 2, 1.0)", scenes.bending_block(2, 2, 1.0, gel=gel, smp="liu"),
-                 (5.0, 4.0, 3.0, "3/gr3"))]
+                 (5.0, 4.0, 3.0, "3/gr3"), None)]
+    from experiments.column_actuation import one_column
+    locked = Protocol(one_column(2, 0).steps[:-1])
     return [("bending_block(2, 4, 1.0)", scenes.bending_block(2, 4, 1.0, gel=gel, smp="liu"),
-             (5.0, 4.0, 3.5, 3.0, 2.5, "2.5/gr2")),
+             (5.0, 4.0, 3.5, 3.0, 2.5, "2.5/gr2"), None),
             ("curling_block(4, 1.0, Lh=1)",
              scenes.curling_block(4, 1.0, Lh=1, xi_t_mm=0.0, gel=gel, smp="liu"),
-             (4.0, 3.0, 2.0, 1.5, "1.5/gr3", 1.0))]
+             (4.0, 3.0, 2.0, 1.5, "1.5/gr3", 1.0), None),
+            ("bending_block(2, 20, 0.5), one column",
+             scenes.bending_block(2, 20, 0.5, zones="column", gel=gel, smp="liu"),
+             (5.0, 4.0, 3.0, "3/gr2"), locked)]
 
 
 #: ROM options: the compliant law with its end zones (the tip measured as the FEM
@@ -64,19 +76,19 @@ def _clear_rom_setup_caches():
         f.cache_clear()
 
 
-def run_case(name, scene, sizes):
+def run_case(name, scene, sizes, protocol=None):
     """ROM rows: ``wall_time_s`` is a first run with warm JIT but the scene's set-up
     (cell constants: nonlinear row solves, ~2-5 s for frustum cores) included, like the
     FEM's mesh and assembly set-up; ``run_s`` the same run repeated (set-up cached)."""
     rows = []
-    simulate(scene, model="rom", elements_per_unit=1, **ROM_OPTS)          # JIT warm-up
+    simulate(scene, protocol, model="rom", elements_per_unit=1, **ROM_OPTS)  # JIT warm-up
     for epu in (1, 2, 4):
         _clear_rom_setup_caches()
         t = time.perf_counter()
-        r = simulate(scene, model="rom", elements_per_unit=epu, **ROM_OPTS)
+        r = simulate(scene, protocol, model="rom", elements_per_unit=epu, **ROM_OPTS)
         first = time.perf_counter() - t
         t = time.perf_counter()
-        simulate(scene, model="rom", elements_per_unit=epu, **ROM_OPTS)
+        simulate(scene, protocol, model="rom", elements_per_unit=epu, **ROM_OPTS)
         rows.append(dict(scene=name, model="rom", resolution=f"{epu} el/unit", res_value=epu,
                          angle_deg=r.bending_angle_deg, tip_mm=r.tip_position_mm.tolist(),
                          wall_time_s=first, run_s=time.perf_counter() - t,
@@ -85,7 +97,8 @@ def run_case(name, scene, sizes):
         h, counts = mesh_spec(m)
         label = f"{h:g} mm" + "".join(f", {v} gel radial" for v in counts.values())
         t = time.perf_counter()
-        r = simulate(scene, model="fem", mesh_size_mm=h, substeps=FEM_SUBSTEPS, **counts)
+        r = simulate(scene, protocol, model="fem", mesh_size_mm=h, substeps=FEM_SUBSTEPS,
+                     **counts)
         rows.append(dict(scene=name, model="fem", resolution=label, res_value=h,
                          angle_deg=r.bending_angle_deg, tip_mm=r.tip_position_mm.tolist(),
                          wall_time_s=time.perf_counter() - t, converged=r.converged,
@@ -104,15 +117,27 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default="experiments/results/error_vs_runtime.json")
+    ap.add_argument("--cases", nargs="*", type=int, default=None)
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     rows, refs = [], {}
-    for name, scene, sizes in case_scenes(args.quick):
-        rr, ref, ref_err = run_case(name, scene, sizes)
+    cases = case_scenes(args.quick)
+    out = Path(args.out)
+    if args.cases is not None:
+        keep = {cases[i][0] for i in range(len(cases)) if i not in args.cases}
+        if out.exists():               # the other cases' rows of the existing file
+            old = json.loads(out.read_text())
+            rows = [r for r in old["cases"] if r["scene"] in keep]
+            refs = {k: v for k, v in old["references"].items() if k in keep}
+        cases = [cases[i] for i in args.cases]
+    for name, scene, sizes, proto in cases:
+        rr, ref, ref_err = run_case(name, scene, sizes, proto)
         rows += rr
         refs[name] = dict(resolution=ref["resolution"], angle_deg=ref["angle_deg"],
                           change_from_next_coarser_rel=ref_err)
-        print(f"case: {name}, validation gel Nv 0.10, liu SMP, Table 1; reference = FEM "
+        print(f"case: {name}, validation gel Nv 0.10, liu SMP, "
+              f"{'Table 1' if proto is None else 'one column actuated and locked'}; "
+              f"reference = FEM "
               f"{ref['resolution']} (angle {ref['angle_deg']:.4f} deg; its change from the "
               f"next coarser mesh: {100 * ref_err:.1f} %)")
         print(f"{'model':5s} {'resolution':>20s} {'angle (deg)':>12s} {'error_rel':>10s} "
@@ -122,7 +147,6 @@ def main(argv=None):
             print(f"{r['model']:5s} {r['resolution']:>20s} {r['angle_deg']:12.4f} "
                   f"{r['error_rel']:10.4f} {r['tip_error_rel']:10.5f} {r['wall_time_s']:9.3f} "
                   f"{rep}")
-    out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps({"quick": args.quick, "references": refs, "cases": rows},
                               indent=1))
