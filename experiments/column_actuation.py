@@ -25,7 +25,7 @@ to the FEM's angle, tip distance relative to the FEM's tip displacement.
 ``--write-reference`` writes ``tests/data/fem_column_reference.json`` (read by
 ``tests/solver/rom/test_accuracy_columns.py``). Results, FEM runs included (a later call
 reuses them): ``experiments/results/column_actuation.json``. The full set of FEM runs
-takes ~56 min of one core (2 x 20 block: 3 mm mesh 260 s, 3/gr2 357 s, its time study
+takes ~64 min of one core (2 x 20 block: 3 mm mesh 260 s, 3/gr2 357 s, its time study
 on 3 mm 433 + 667 s; two processes with disjoint ``--cases`` and ``--out`` files, merged,
 took 35 min); from the cached runs the ROM part takes 16 s.
 
@@ -41,11 +41,12 @@ zones, the angle and tip the envs read:
 | 2 x 8, column 0 | 17.136 / 14.831 | +1.6 / +0.5 | 2.6 / 2.4 | -1.8 / +12.8 | 2.5 / 4.9 |
 | 2 x 20, column 0 (Bend-v0's block) | 41.944 / 39.477 | +1.7 / +1.3 | 1.4 / 1.4 | +0.3 / +5.9 | 1.4 / 1.7 |
 | 2 x 4 curling, xi_d 1, column 0 | 9.625 / 6.949 | +2.5 / +0.7 | 8.4 / 8.3 | -5.1 / +30.7 | 8.4 / 18.6 |
+| 2 x 10 curling, xi_d 1, column 0 (Curl-v0's block) | 23.142 / 20.367 | +1.8 / +1.2 | 2.2 / 2.1 | -1.3 / +11.5 | 2.1 / 3.8 |
 
-Every angle is within 3 %, and so is every tip from 8 layers on. The 4-layer blocks'
-tips are 0.23-0.33 mm too far along the bending direction: the FEM's section centroids
-follow the ROM's rod to 0.05 mm up to z = 30 mm and fall 0.28 mm behind it over the top
-layer (2 x 4, column 0, 3 mm mesh), where the free top bends less than a plane-section
+Every angle is within 3 %, and so is every tip from 8 layers on (Bend-v0's and Curl-v0's
+blocks included). The 4-layer blocks' tips are 0.23-0.33 mm too far along the bending
+direction: the FEM's section centroids follow the ROM's rod to 0.05 mm up to z = 30 mm
+and fall 0.28 mm behind it over the top layer (2 x 4, column 0, 3 mm mesh), where the free top bends less than a plane-section
 rod (``experiments/end_zone_moments.py``'s un-bending), which the end zones do not
 model. The rod alone misses the unloaded angle by 6-31 %: unloading drops the face by
 the gel's sinking at the top, which only the end zones carry.
@@ -72,12 +73,13 @@ CASES = {
     "B2x8t05c0": ("bending", 2, 8, 0.5, 0.0, 0, ("3", "3/gr2")),
     "B2x20t05c0": ("bending", 2, 20, 0.5, 0.0, 0, ("3", "3/gr2")),     # Bend-v0's block
     "C2x4d1c0": ("curling", 2, 4, 0.5, 1.0, 0, ("3", "2.5/gr2")),
+    "C2x10d1c0": ("curling", 2, 10, 0.5, 1.0, 0, ("3", "2.5/gr2")),   # Curl-v0's block
 }
 STATES = ("actuated", "unload")
-#: cases whose time correction comes from their coarser mesh (the 2 x 20 block: 6 x its
+#: cases whose time correction comes from their coarser mesh (the long blocks: 6 x their
 #: fine run's time otherwise), as rom_vs_fem's TIME_MESH
 TIME_SPLITS = (8, 16)
-TIME_ON_COARSE = ("B2x20t05c0",)
+TIME_ON_COARSE = ("B2x20t05c0", "C2x10d1c0")
 ROM_SUBSTEPS = 24
 REF_PATH = Path(__file__).resolve().parents[1] / "tests" / "data" / "fem_column_reference.json"
 OUT = Path(__file__).resolve().parent / "results" / "column_actuation.json"

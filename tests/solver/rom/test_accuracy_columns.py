@@ -37,7 +37,8 @@ STATES = {"actuated": 6, "unload": 7}
 #: centroids follow the rod to 0.05 mm up to the top layer and fall behind it there:
 #: the free top layer bends less than a plane-section rod (the un-bending of
 #: ``experiments/end_zone_moments.py``), which the end zones do not model. The miss
-#: shrinks with the length: 2.4-2.6 % on 2 x 8, 1.4 % on Bend-v0's 2 x 20 block.
+#: shrinks with the length: 2.4-2.6 % on 2 x 8, 2.1-2.2 % on Curl-v0's 2 x 10 curling
+#: block, 1.4 % on Bend-v0's 2 x 20 block.
 KNOWN_MISSES = {
     ("B2x4t05c0", "actuated", "tip"): 0.073,
     ("B2x4t05c0", "unload", "tip"): 0.072,
@@ -68,10 +69,12 @@ def rom_history(case):
     return sc, r.history
 
 
-def test_the_reference_has_the_envs_block():
-    """Bend-v0's block (2 x 20, xi_t 0.5) is among the cases, time-converged."""
-    e = REF["cases"].get("B2x20t05c0")
-    assert e is not None, f"B2x20t05c0 missing from {REF_PATH}: {REGEN}"
+@pytest.mark.parametrize("case", ["B2x20t05c0", "C2x10d1c0"])
+def test_the_reference_has_the_envs_blocks(case):
+    """Bend-v0's block (2 x 20, xi_t 0.5) and Curl-v0's (2 x 10 curling, xi_d 1, xi_t
+    0.5) are among the cases, time-converged."""
+    e = REF["cases"].get(case)
+    assert e is not None, f"{case} missing from {REF_PATH}: {REGEN}"
     assert all("angle_deg_converged" in e[s] for s in STATES)
 
 
