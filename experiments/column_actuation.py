@@ -46,10 +46,14 @@ zones, the angle and tip the envs read:
 Every angle is within 3 %, and so is every tip from 8 layers on (Bend-v0's and Curl-v0's
 blocks included). The 4-layer blocks' tips are 0.23-0.33 mm too far along the bending
 direction: the FEM's section centroids follow the ROM's rod to 0.05 mm up to z = 30 mm
-and fall 0.28 mm behind it over the top layer (2 x 4, column 0, 3 mm mesh), where the free top bends less than a plane-section
-rod (``experiments/end_zone_moments.py``'s un-bending), which the end zones do not
-model. The rod alone misses the unloaded angle by 6-31 %: unloading drops the face by
-the gel's sinking at the top, which only the end zones carry.
+and fall 0.28 mm behind it over the top layer (2 x 4, column 0, 3 mm mesh). There the
+FEM's section planes turn more than the rod (8.6 against 7.9 deg at z = 37.5 mm) while
+the two columns' mean lateral displacements move 0.28 mm further apart than at
+mid-height (scene frame; consistent with the actuated cell widening toward its free
+top): a free-top effect the end zones, which correct only the face's axial offsets, do
+not carry (not yet modelled). The rod alone misses the unloaded angle by 6-31 %:
+unloading drops the face by the gel's sinking at the top, which only the end zones
+carry.
 """
 from __future__ import annotations
 

@@ -31,14 +31,15 @@ ROM_SUBSTEPS = 24
 STATES = {"actuated": 6, "unload": 7}
 
 #: (case, state, quantity) -> measured relative error (``python -m
-#: experiments.column_actuation`` prints them). Why: on the 4-layer blocks the ROM's
-#: tip lies 0.23-0.33 mm too far along the bending direction (of 3.2-3.9 mm; 0.6-0.8 %
-#: of the length) while its face angle is within 1.0-2.5 %. The FEM's section
-#: centroids follow the rod to 0.05 mm up to the top layer and fall behind it there:
-#: the free top layer bends less than a plane-section rod (the un-bending of
-#: ``experiments/end_zone_moments.py``), which the end zones do not model. The miss
-#: shrinks with the length: 2.4-2.6 % on 2 x 8, 2.1-2.2 % on Curl-v0's 2 x 10 curling
-#: block, 1.4 % on Bend-v0's 2 x 20 block.
+#: experiments.column_actuation`` prints them). Why: on the 4-layer blocks the ROM's tip
+#: lies 0.23-0.33 mm too far along the bending direction (of 3.2-3.9 mm; 0.6-0.8 % of
+#: the length) while its face angle is within 1.0-2.5 %. The FEM's section centroids
+#: follow the rod to 0.05 mm up to the top layer and fall behind it there, where the
+#: columns' lateral displacements spread apart (consistent with the actuated cell
+#: widening toward its free top): a free-top effect the end zones (axial face offsets)
+#: do not carry (``experiments/column_actuation.py``). The miss shrinks with the length:
+#: 2.4-2.6 % on 2 x 8, 2.1-2.2 % on Curl-v0's 2 x 10 curling block, 1.4 % on Bend-v0's
+#: 2 x 20 block.
 KNOWN_MISSES = {
     ("B2x4t05c0", "actuated", "tip"): 0.073,
     ("B2x4t05c0", "unload", "tip"): 0.072,
