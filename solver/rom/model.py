@@ -76,15 +76,13 @@ def _per_zone(name, value, B, nz, lo, hi, out):
             raise ValueError(f"{name}={value!r} is outside the valid range [{lo}, {hi}]")
         out.fill(value)
         return out
-    if type(value) is np.ndarray and value.dtype == np.float64 and 1 <= value.ndim <= 2:
-        i = stage(value, out, lo, hi)          # the common case in one numba call
-        a = value
-    else:
-        a = np.asarray(value, dtype=np.float64)
-        i = -2
-        if a.ndim == 0 or a.shape == (nz,) or a.shape == (B, nz):
-            out[...] = a
-            i = first_outside(out, lo, hi)
+    a = value if type(value) is np.ndarray and value.dtype == np.float64 else \
+        np.asarray(value, dtype=np.float64)
+    if a.ndim == 0:
+        out[...] = a
+        i = first_outside(out, lo, hi)
+    else:                  # copy and check in one numba call; -2: neither (nz,) nor (B, nz)
+        i = stage(a, out, lo, hi) if a.ndim <= 2 else -2
     if i == -2:
         raise ValueError(f"{name} has shape {a.shape}; expected a scalar, ({nz},) or ({B}, {nz})")
     if i >= 0:
