@@ -210,7 +210,7 @@ def main(argv=None):
             if key not in runs:
                 print(f"FEM {key}", flush=True)
                 runs[key] = fem(case, mesh, split, log=sys.stdout)
-    rows, ref = {}, {}
+    rows, ref = dict(old.get("rows", {})), {}      # other cases' rows are kept
     for case in args.cases:
         ref[case] = reference_entry(case, runs)
         rr, rd = rom(case), rom(case, end_zones=False)

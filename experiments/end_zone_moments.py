@@ -100,6 +100,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import time
 
 import numpy as np
@@ -293,7 +294,8 @@ def main(argv=None):
         print(f"{r['case']:8s} {r['step']:2d} pH {r['pH']:3.1f} T {r['T_K']:3.0f} kappa {k:.4f} | "
               f"{parts} | own {r['own_tilt_part_deg']:+.3f} means {r['means_part_deg']:+.3f} "
               f"rel {r['rel_ols_deg']:+.3f}")
-    out = dict(command="python -m experiments.end_zone_moments " + " ".join(argv or []),
+    out = dict(command=" ".join(["python -m experiments.end_zone_moments",
+                                 *(sys.argv[1:] if argv is None else argv)]),
                mesh_mm=args.mesh, fem_wall_time_s=t_fem,
                wall_time_s=time.perf_counter() - t0, rows=rows)
     if args.out:

@@ -5,10 +5,10 @@ For each scene (``case_scenes``) and fidelity (ROM with 1, 2, 4 elements per uni
 full FEM at 3+ mesh sizes) the bending angle and tip position under the paper's Table
 1 (or the case's own protocol), the relative error against the finest full-model run
 of that scene (the reference, whose own discretisation error is estimated from the two
-finest meshes), and the wall time. Writes the JSON (per case: scene, model, resolution, error_rel, tip_error_rel,
-wall_time_s, ...), a Pareto plot next to it, and prints a table per scene. ``--cases``
-(indices into ``case_scenes``) runs only those and keeps the other cases of an existing
-``--out`` file.
+finest meshes), and the wall time. Writes the JSON (per case: scene, model,
+resolution, error_rel, tip_error_rel, wall_time_s, ...), a Pareto plot next to it, and
+prints a table per scene. ``--cases`` (indices into ``case_scenes``) runs only those and
+keeps the other cases of an existing ``--out`` file.
 """
 from __future__ import annotations
 
